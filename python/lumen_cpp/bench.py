@@ -18,52 +18,61 @@ import numpy as np
 
 
 def uv_sphere(seg: int, rings: int):
-    """Unit UV sphere, y the polar axis, CCW seen from outside; 2·seg·(rings-1) triangles."""
+    """Unit UV sphere, y the polar axis, CCW seen from outside; 2·seg·(rings-1) triangles
+    (the pole rows' degenerate triangles left out), as ../shared/peers/gl_bench.py builds it."""
     th = np.linspace(0.0, math.pi, rings + 1)
     ph = np.linspace(0.0, 2.0 * math.pi, seg + 1)
     T, P = np.meshgrid(th, ph, indexing="ij")
-    pos = np.stack([np.sin(T) * np.cos(P), np.cos(T), -np.sin(T) * np.sin(P)], -1).reshape(-1, 3)
+    pos = np.stack([np.sin(T) * np.cos(P), np.cos(T), np.sin(T) * np.sin(P)], -1).reshape(-1, 3).astype(np.float32)
     i, j = np.meshgrid(np.arange(rings), np.arange(seg), indexing="ij")
     a = i * (seg + 1) + j
     b, d = a + (seg + 1), a + 1
     c = b + 1
-    t1 = np.stack([a, b, d], -1)[1:].reshape(-1, 3)
-    t2 = np.stack([d, b, c], -1)[:-1].reshape(-1, 3)
-    return pos, np.concatenate([t1, t2])
+    t1 = np.stack([a, d, b], -1)[1:].reshape(-1, 3)
+    t2 = np.stack([d, c, b], -1)[:-1].reshape(-1, 3)
+    return pos, np.concatenate([t1, t2]).astype(np.uint32)
 
 
 def sphere_grid_scene(triangles: int = 1_000_000, grid: int = 10, size: int = 1024, lights: int = 1,
                       shadows: bool = True) -> dict:
-    """A grid x grid array of spheres (radius 0.4, spacing 1) on a ground plane, as a scene dict."""
-    per = max(triangles // (grid * grid), 16)
+    """The OpenGL peer's scene (../shared/peers/gl_bench.py, as its export_lumen.py writes it):
+    grid x grid spheres (radius 0.4, spacing 1), each with its own Blinn-Phong albedo, on a
+    ground quad; `lights` point lights with 1/(a0 + a1 d + a2 d²) attenuation, of which only
+    light 0 casts shadows (the peer's one shadow map)."""
+    K = grid
+    per = max(triangles / float(K * K), 16)
     seg = max(4, int(round(1 + math.sqrt(1 + per))))
     rings = max(3, int(round(per / (2.0 * seg))) + 1)
     pos, idx = uv_sphere(seg, rings)
-    cs = np.arange(grid) - (grid - 1) / 2.0
-    verts, faces = [], []
-    for k, (x, z) in enumerate((x, z) for x in cs for z in cs):
-        verts.append(pos * 0.4 + [x, 0.0, z])
-        faces.append(idx + k * len(pos))
-    spheres = {"type": "mesh", "material": "spheres", "vertices": np.concatenate(verts).astype(np.float32),
-               "indices": np.concatenate(faces).astype(np.uint32),
-               "normals": np.tile(pos, (grid * grid, 1)).astype(np.float32)}
-    g = grid * 0.75
-    ground = {"type": "rectangle", "material": "ground",
-              "transform": {"rotate_deg": [-90, 0, 0], "scale": g, "translate": [0, -0.401, 0]}}
+    materials, objects = {}, []
+    cs = np.arange(K) - (K - 1) / 2.0
+    for s, (x, z) in enumerate((x, z) for x in cs for z in cs):
+        cell = np.floor(np.array([x, z]) + 0.5)
+        albedo = 0.5 + 0.4 * np.cos(2 * math.pi * (np.array([0.0, 0.33, 0.67]) + 0.137 * cell[0] + 0.291 * cell[1]))
+        materials[f"sphere{s}"] = {"model": "blinn_phong", "ka": albedo.tolist(), "kd": albedo.tolist(),
+                                   "ks": [0.5] * 3, "n": 64}
+        objects.append({"type": "mesh", "material": f"sphere{s}", "vertices": pos * np.float32(0.4) +
+                        np.float32([x, 0.0, z]), "indices": idx, "normals": pos})
+    g, y = float(K), -0.401
+    objects.append({"type": "mesh", "material": "ground", "indices": np.uint32([[0, 1, 2], [0, 2, 3]]),
+                    "vertices": np.float32([[-g, y, -g], [-g, y, g], [g, y, g], [g, y, -g]]),
+                    "normals": np.float32([[0, 1, 0]] * 4)})
+    materials["ground"] = {"model": "blinn_phong", "ka": [0.475] * 3, "kd": [0.475] * 3, "ks": [0.5] * 3, "n": 64}
     light_list = []
     for i in range(lights):
-        a = 2.0 * math.pi * i / max(lights, 1)
-        light_list.append({"type": "point", "position": [grid * 0.6 * math.cos(a), grid * 0.8, grid * 0.6 * math.sin(a)],
-                           "intensity": [grid * grid * 0.5 / lights] * 3, "shadows": i == 0})
+        a, hue = 0.7 + 2.0 * math.pi * i / lights, 2.0 * math.pi * i / lights
+        colour = np.array([0.8 + 0.2 * math.cos(hue), 0.8 + 0.2 * math.cos(hue - 2.1), 0.8 + 0.2 * math.cos(hue + 2.1)])
+        light_list.append({"type": "point", "position": [0.42 * K * math.cos(a), 0.85 * K, 0.42 * K * math.sin(a)],
+                           "intensity": (colour * 2.4 / lights).tolist(), "attenuation": [1.0, 0.5 / K, 1.25 / K ** 2],
+                           "shadows": i == 0})
     return {
-        "camera": {"eye": [0.0, grid * 0.55, grid * 1.1], "target": [0.0, 0.0, 0.0], "fov_deg": 45,
-                   "near": 0.05 * grid, "far": 4.0 * grid},
+        "camera": {"eye": [0.0, 0.62 * K, 0.78 * K], "target": [0.0, -0.4, 0.06 * K], "up": [0, 1, 0], "fov_deg": 48,
+                   "fov_axis": "y", "near": 0.05 * K, "far": 4.0 * K},
         "image": {"width": size, "height": size},
         "render": {"shading": "phong", "shadows": shadows, "spp": 1},
         "ambient": [0.06, 0.06, 0.06],
-        "materials": {"spheres": {"model": "blinn_phong", "kd": [0.6, 0.5, 0.4], "ks": [0.5] * 3, "n": 64},
-                      "ground": {"model": "blinn_phong", "kd": [0.475] * 3, "ks": [0.5] * 3, "n": 64}},
-        "objects": [spheres, ground],
+        "materials": materials,
+        "objects": objects,
         "lights": light_list,
     }
 
@@ -125,6 +134,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.models:
         return run_models(args)
+    if args.peer:
+        from .peer import run_peer
+        return run_peer(args)
 
     tris = int(float(args.triangles.lower().rstrip("km")) * {"k": 1e3, "m": 1e6}.get(args.triangles[-1].lower(), 1))
     if args.scene_file:
@@ -175,6 +187,13 @@ def add_parser(sub) -> None:
     b.add_argument("--compare-packets", action="store_true", help="also time shadow rays one by one (rtcOccluded1)")
     b.add_argument("--scene-file", help="bench this scene file instead of the generated one")
     b.add_argument("--scene", help="with --models: the scene to time (default scenes/materials.json)")
+    b.add_argument("--peer", action="store_true",
+                   help="the table against OpenGL on llvmpipe (../shared/peers/gl_bench.py), same scenes")
+    b.add_argument("--peer-dir", default=os.environ.get("LUMEN_PEER_DIR", os.path.join("..", "shared", "peers")),
+                   help="folder of the peer's gl_bench.py (default ../shared/peers or $LUMEN_PEER_DIR)")
+    b.add_argument("--peer-triangles", default="10k,100k,1M", help="with --peer: the scene sizes")
+    b.add_argument("--peer-lights", default="1,8", help="with --peer: the light counts")
+    b.add_argument("--frames", type=int, default=5, help="with --peer: timed frames per run")
     b.set_defaults(run=run)
 
 
