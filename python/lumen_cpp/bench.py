@@ -4,14 +4,19 @@ triangles/s, pixels/s, shadow rays/s and peak memory, with the time per stage.
 
     python -m lumen_cpp bench --models    # ns per BRDF evaluation of each model, and the time
                                           # to render scenes/materials.json
+    python -m lumen_cpp bench --scaling   # time and memory against triangles (10k..4M, 1024²)
+                                          # and against pixels (256²..2048², 100k triangles),
+                                          # the speed-up from 1 to 2 threads, the fitted exponents
 """
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import resource
 import statistics
+import subprocess
 import sys
 
 import numpy as np
@@ -134,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.models:
         return run_models(args)
+    if args.scaling:
+        return run_scaling(args)
     if args.peer:
         from .peer import run_peer
         return run_peer(args)
@@ -175,6 +182,194 @@ def compare_packets(lumen_cpp, scene, args) -> None:
     print(f"  shadow rays/s   packets of 16 {p:.3e}, one by one {s:.3e}: x{p / s:.2f}")
 
 
+# --- bench --scaling: how time and memory grow with triangles, with pixels, and with threads ---
+
+SIZES_TABLE_TRIANGLES = 100_000  # the triangle count of the table over image sizes
+
+# Run in a fresh interpreter by measure(): build the scene, then time and measure it.
+PROBE_CODE = "import json, sys; from lumen_cpp.bench import probe; print(json.dumps(probe(**json.loads(sys.argv[1]))))"
+
+
+def peak_rss_kb() -> int:
+    """This process's peak resident memory in KiB: VmHWM of /proc/self/status where there is one.
+    Not ru_maxrss there: Linux carries a parent's peak over fork and exec into the child's
+    ru_maxrss, so a child of a big process (pytest, a notebook) would start at its parent's peak
+    and hide the renderer's memory under it; VmHWM starts afresh with the exec'd program."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak // 1024 if sys.platform == "darwin" else peak  # bytes on macOS, KiB elsewhere
+
+
+def probe(triangles: int, size: int, threads: list[int], repeats: int) -> dict:
+    """Inside a fresh process: build the sphere-grid scene (1 light, shadows on), note the peak
+    RSS, load it and render it (one warm-up per thread count, then `repeats` rounds alternating
+    the thread counts), note the peak RSS again. Returns the median ms_total per thread count,
+    the counts of the report, and both peaks in KiB (peak_rss_kb)."""
+    import lumen_cpp
+
+    scene_dict = sphere_grid_scene(triangles, size=size, lights=1, shadows=True)
+    baseline_kb = peak_rss_kb()
+    scene = lumen_cpp.load_scene(scene_dict)  # scene_dict stays alive: the baseline's memory is not reused
+    for n in threads:
+        lumen_cpp.render(scene, threads=n)
+    ms = {n: [] for n in threads}
+    for _ in range(repeats):
+        for n in threads:
+            report = lumen_cpp.render(scene, threads=n, report=True)[1]
+            ms[n].append(report["ms_total"])
+    peak_kb = peak_rss_kb()
+    return {"triangles": int(report["triangles"]), "pixels": size * size, "threads": int(report["threads"]),
+            "ms": [statistics.median(ms[n]) for n in threads], "baseline_kb": baseline_kb, "peak_kb": peak_kb}
+
+
+def measure(triangles: int, size: int, threads: list[int], repeats: int) -> dict:
+    """probe() in a fresh interpreter (so that its peak RSS is this scene's alone), importing the
+    same lumen_cpp as this process. Adds "renderer_mb": the peak minus the scene dict's peak."""
+    import lumen_cpp
+
+    package_parent = os.path.dirname(os.path.dirname(os.path.abspath(lumen_cpp.__file__)))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [package_parent, os.environ.get("PYTHONPATH")])))
+    request = json.dumps({"triangles": triangles, "size": size, "threads": threads, "repeats": repeats})
+    done = subprocess.run([sys.executable, "-c", PROBE_CODE, request], env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"bench --scaling: the run at {triangles:,} triangles, {size}² failed "
+                           f"(exit {done.returncode}): {done.stderr.strip()[-2000:]}")
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    result["renderer_mb"] = (result["peak_kb"] - result["baseline_kb"]) / 1024.0
+    return result
+
+
+def parse_list(text: str, option: str) -> list[int]:
+    """A comma list of positive counts ("10k,1M" or "256,512") through peer.parse_count."""
+    from .peer import parse_count
+
+    try:
+        values = [parse_count(item) for item in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or min(values) <= 0:
+        raise ValueError(f"{option}: expected a comma list of positive counts like 10k,1M, got {text!r}")
+    return values
+
+
+class Table:
+    """An aligned text table printed row by row (the default run takes minutes): columns are
+    (title, width, format spec)."""
+
+    def __init__(self, *columns: tuple[str, int, str]):
+        self.columns = columns
+
+    def header(self) -> None:
+        line = "  ".join(f"{title:>{width}}" for title, width, _ in self.columns)
+        print(line)
+        print("-" * len(line))
+
+    def row(self, *values) -> None:
+        print("  ".join(f"{value:>{width}{spec}}" for value, (_, width, spec) in zip(values, self.columns)), flush=True)
+
+
+def fit_exponent(x: list[float], y: list[float]) -> float:
+    """The least-squares slope of log y against log x (y ∝ x^slope); 2 points or more."""
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def fit_line(x: list[float], y: list[float]) -> tuple[float, float]:
+    """The least-squares line y = a + b·x, as (a, b); 2 points or more."""
+    b, a = np.polyfit(np.asarray(x, dtype=float), np.asarray(y, dtype=float), 1)
+    return float(a), float(b)
+
+
+def print_fits(rows: list[dict], key: str, unit: str) -> None:
+    """Under a table: the exponent of time against rows[i][key] (over all rows, and between the
+    two largest), and time and memory as a fixed cost plus a cost per unit, by least squares."""
+    if len(rows) < 2:
+        print("  (one size: no fit)")
+        return
+    x = [r[key] for r in rows]
+    ms = [r["ms"][0] for r in rows]
+    mb = [r["renderer_mb"] for r in rows]
+    lines = [(f"exponent of time against {unit}s:", f"{fit_exponent(x, ms):.2f}",
+              f"(least-squares slope of log ms vs log {unit}s, {len(x)} sizes)")]
+    if len(rows) > 2:
+        lines.append(("exponent between the two largest:", f"{fit_exponent(x[-2:], ms[-2:]):.2f}",
+                      f"({x[-2]:,} to {x[-1]:,} {unit}s)"))
+    for label, value, note in lines:
+        print(f"  {label:<36}{value:>6}  {note}")
+    for label, values, (fixed, per) in (("time", ms, ("ms", "ns")), ("memory", mb, ("MB", "B"))):
+        a, b = fit_line(x, values)
+        b *= 1e6 if per == "ns" else 2 ** 20
+        print(f"  {label:<6} ≈ {a:8.1f} {fixed} {'-' if b < 0 else '+'} {abs(b):8.2f} {per:<2} × {unit}s  (least squares)")
+
+
+def triangles_table(counts: list[int], size: int, args: argparse.Namespace) -> list[dict]:
+    """Time and renderer memory at each triangle count, at size² (the table's rows)."""
+    print(f"\nagainst triangles, at {size}²:")
+    table = Table(("triangles", 10, ","), ("ms/frame", 9, ".1f"), ("ns/triangle", 11, ".1f"),
+                  ("peak MB", 8, ".1f"), ("B/triangle", 10, ".1f"))
+    table.header()
+    rows = []
+    for count in sorted(counts):
+        r = measure(count, size, [args.threads], args.repeats)
+        table.row(r["triangles"], r["ms"][0], r["ms"][0] * 1e6 / r["triangles"], r["renderer_mb"],
+                  r["renderer_mb"] * 2 ** 20 / r["triangles"])
+        rows.append(r)
+    print_fits(rows, "triangles", "triangle")
+    return rows
+
+
+def sizes_table(sizes: list[int], triangles: int, args: argparse.Namespace) -> list[dict]:
+    """Time and renderer memory at each image size (square), at `triangles` (the table's rows)."""
+    print(f"\nagainst pixels, at {triangles:,} triangles:")
+    table = Table(("image", 10, ""), ("pixels", 10, ","), ("ms/frame", 9, ".1f"), ("ns/pixel", 9, ".1f"),
+                  ("peak MB", 8, ".1f"), ("B/pixel", 8, ".1f"))
+    table.header()
+    rows = []
+    for size in sorted(sizes):
+        r = measure(triangles, size, [args.threads], args.repeats)
+        table.row(f"{size}²", r["pixels"], r["ms"][0], r["ms"][0] * 1e6 / r["pixels"], r["renderer_mb"],
+                  r["renderer_mb"] * 2 ** 20 / r["pixels"])
+        rows.append(r)
+    print_fits(rows, "pixels", "pixel")
+    return rows
+
+
+def speedup_table(counts: list[int], size: int, args: argparse.Namespace) -> None:
+    """ms/frame at 1 and at 2 threads, alternating in one process, and the speed-up."""
+    print(f"\nfrom 1 to 2 threads, at {size}² (alternating runs, median of {args.repeats}):")
+    table = Table(("triangles", 10, ","), ("1 thread ms", 11, ".1f"), ("2 threads ms", 12, ".1f"),
+                  ("speed-up", 8, ".2f"), ("efficiency", 10, ".0%"))
+    table.header()
+    for count in counts:
+        r = measure(count, size, [1, 2], args.repeats)
+        one, two = r["ms"]
+        table.row(r["triangles"], one, two, one / two, one / two / 2)
+
+
+def run_scaling(args: argparse.Namespace) -> int:
+    """bench --scaling: the three tables and the fits. Every configuration runs in a fresh
+    process; "peak MB" is that process's max RSS minus its max RSS with only the scene dict
+    built, i.e. the renderer's own memory (its copy of the scene, BVH, bins, framebuffer)."""
+    counts = parse_list(args.scaling_triangles, "--scaling-triangles")
+    sizes = parse_list(args.scaling_sizes, "--scaling-sizes")
+    speedup = parse_list(args.scaling_speedup, "--scaling-speedup")
+    if args.repeats < 1:
+        raise ValueError(f"--repeats: must be at least 1 with --scaling, got {args.repeats}")
+    print(f"lumen_cpp bench --scaling: sphere grid, 1 light, shadows on, {args.threads or 'all'} threads "
+          f"(cpu count {os.cpu_count()}), median of {args.repeats} after one warm-up, one process per row")
+    print("  ms/frame: the renderer's ms_total; peak MB: the process's peak RSS minus its peak with only "
+          "the scene dict built")
+    triangles_table(counts, args.size, args)
+    sizes_table(sizes, SIZES_TABLE_TRIANGLES, args)
+    speedup_table(speedup, args.size, args)
+    return 0
+
+
 def add_parser(sub) -> None:
     b = sub.add_parser("bench", help="time a generated ~1M-triangle scene", description=__doc__)
     b.add_argument("--triangles", default="1M", help="about this many triangles (10k, 1M, ...)")
@@ -194,6 +389,14 @@ def add_parser(sub) -> None:
     b.add_argument("--peer-triangles", default="10k,100k,1M", help="with --peer: the scene sizes")
     b.add_argument("--peer-lights", default="1,8", help="with --peer: the light counts")
     b.add_argument("--frames", type=int, default=5, help="with --peer: timed frames per run")
+    b.add_argument("--scaling", action="store_true",
+                   help="time and memory against triangles and pixels, the 1-to-2-thread speed-up, the exponents")
+    b.add_argument("--scaling-triangles", default="10k,100k,1M,4M",
+                   help="with --scaling: the triangle counts, at --size")
+    b.add_argument("--scaling-sizes", default="256,512,1024,2048",
+                   help=f"with --scaling: the image sizes, at {SIZES_TABLE_TRIANGLES // 1000}k triangles")
+    b.add_argument("--scaling-speedup", default="1M,100k",
+                   help="with --scaling: the triangle counts of the 1-to-2-thread speed-up, at --size")
     b.set_defaults(run=run)
 
 
