@@ -10,6 +10,7 @@ endif()
 
 option(LUMEN_BUILD_TESTS "Build the C++ unit tests (GoogleTest, ctest)" OFF)
 option(LUMEN_BUILD_PYTHON "Build the pybind11 module lumen_cpp._core" ON)
+option(LUMEN_NATIVE "Compile the core for this machine's CPU (-march=native: AVX2, FMA, AVX-512 where present)" ON)
 
 # --- required system libraries (Debian package names in the messages) -------------------------
 function(lumen_require found pkg what)
@@ -47,6 +48,7 @@ message(STATUS "lumen_cpp: Embree ${embree_VERSION} (API ${LUMEN_EMBREE_MAJOR})"
 
 # --- the core library: knows nothing of Python -------------------------------------------------
 add_library(lumen_core STATIC
+  cpp/lumen/batched_lighting.cpp
   cpp/lumen/brdf.cpp
   cpp/lumen/camera.cpp
   cpp/lumen/clipping.cpp
@@ -79,6 +81,15 @@ target_link_libraries(lumen_core PUBLIC glm::glm Threads::Threads
                               ${STB_LIBRARY})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lumen_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+  # The images do not depend on the instruction set: no fused multiply-adds contracted from
+  # separate operations. -fno-math-errno and -fno-trapping-math change no value: sqrt becomes
+  # one instruction and a division under a condition can be vectorised (nothing reads FP traps).
+  target_compile_options(lumen_core PRIVATE -ffp-contract=off -fno-math-errno -fno-trapping-math)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native LUMEN_HAS_MARCH_NATIVE)
+  if(LUMEN_NATIVE AND LUMEN_HAS_MARCH_NATIVE)
+    target_compile_options(lumen_core PRIVATE -march=native)
+  endif()
 endif()
 
 # --- the binary --------------------------------------------------------------------------------

@@ -126,43 +126,55 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   vis.id.assign(n, kNoTriangle);
   vis.depth.assign(n, 0.0f);
   vis.position.resize(n);
+  vis.sample_x.resize(n);
+  vis.sample_y.resize(n);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int s = 0; s < spp; ++s) {
-        ivec2 o = sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
-        vis.position[(size_t(y) * w + x) * spp + s] =
-            ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
+        const size_t k = (size_t(y) * w + x) * spp + s;
+        const ivec2 o = sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
+        vis.sample_x[k] = double(vis.position[k].x);
+        vis.sample_y[k] = double(vis.position[k].y);
       }
 
   setup.for_each_in_tile(tile, [&](uint32_t id, const RasterTriangle& t) {
-    // Edge k is the one opposite vertex k: its value is vertex k's (unnormalised) barycentric.
+    // Edge k is the one opposite vertex k: its value is vertex k's (unnormalised) barycentric,
+    //   e_k(p) = (x_j - x_i)(p.y - y_i) - (y_j - y_i)(p.x - x_i) = a_k·p.x + b_k·p.y + c_k,
+    // with integer coefficients below 2^48: exact in double, as in 64-bit integers, and SIMD.
     const int i1[3] = {1, 2, 0}, i2[3] = {2, 0, 1};
-    int64_t bias[3];
-    for (int k = 0; k < 3; ++k) bias[k] = fill_bias(t.x[i1[k]], t.y[i1[k]], t.x[i2[k]], t.y[i2[k]]);
+    double a[3], b[3], c[3], bias[3];
+    for (int k = 0; k < 3; ++k) {
+      const int i = i1[k], j = i2[k];
+      a[k] = -double(t.y[j] - t.y[i]);
+      b[k] = double(t.x[j] - t.x[i]);
+      c[k] = double(int64_t(t.y[j] - t.y[i]) * t.x[i] - int64_t(t.x[j] - t.x[i]) * t.y[i]);
+      bias[k] = double(fill_bias(t.x[i], t.y[i], t.x[j], t.y[j]));
+    }
     const double inv_area = 1.0 / double(edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]));
+    const double iw0 = t.inv_w[0], iw1 = t.inv_w[1], iw2 = t.inv_w[2];
     int bx0 = std::max(r.x0, std::min({t.x[0], t.x[1], t.x[2]}) >> kSubpixelBits) - r.x0;
     int by0 = std::max(r.y0, std::min({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
     int bx1 = std::min(r.x1 - 1, std::max({t.x[0], t.x[1], t.x[2]}) >> kSubpixelBits) - r.x0;
     int by1 = std::min(r.y1 - 1, std::max({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
-    for (int y = by0; y <= by1; ++y)
-      for (int x = bx0; x <= bx1; ++x)
-        for (int s = 0; s < spp; ++s) {
-          size_t k = (size_t(y) * w + x) * spp + s;
-          const ivec2 p = vis.position[k];
-          int64_t e[3];
-          bool inside = true;
-          for (int j = 0; j < 3 && inside; ++j) {
-            e[j] = edge(t.x[i1[j]], t.y[i1[j]], t.x[i2[j]], t.y[i2[j]], p.x, p.y);
-            inside = e[j] + bias[j] >= 0;
-          }
-          if (!inside) continue;
-          float depth = float((double(e[0]) * t.inv_w[0] + double(e[1]) * t.inv_w[1] +
-                               double(e[2]) * t.inv_w[2]) * inv_area);
-          if (depth > vis.depth[k]) {
-            vis.depth[k] = depth;
-            vis.id[k] = id;
-          }
-        }
+    uint32_t* ids = vis.id.data();
+    float* depths = vis.depth.data();
+    const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
+    for (int y = by0; y <= by1; ++y) {
+      // The samples of pixels bx0..bx1 of row y are contiguous: one branch-free loop over them.
+      const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
+#pragma GCC ivdep
+      for (size_t k = k0; k < k1; ++k) {
+        const double e0 = a[0] * sx[k] + b[0] * sy[k] + c[0];
+        const double e1 = a[1] * sx[k] + b[1] * sy[k] + c[1];
+        const double e2 = a[2] * sx[k] + b[2] * sy[k] + c[2];
+        const bool inside = (e0 + bias[0] >= 0.0) & (e1 + bias[1] >= 0.0) & (e2 + bias[2] >= 0.0);
+        const float depth = float((e0 * iw0 + e1 * iw1 + e2 * iw2) * inv_area);
+        const bool nearer = inside & (depth > depths[k]);
+        depths[k] = nearer ? depth : depths[k];
+        ids[k] = nearer ? id : ids[k];
+      }
+    }
   });
 }
 

@@ -87,11 +87,21 @@ struct TileVisibility {
   std::vector<uint32_t> id;     // [(y * width + x) * spp + s]
   std::vector<float> depth;     // 1/w
   std::vector<ivec2> position;  // fixed-point screen position of each sample
+  std::vector<double> sample_x, sample_y;  // the same, as doubles (the SIMD edge functions)
   int width() const { return range.x1 - range.x0; }
 };
 
 void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis);
 
+// The edge functions of triangle t at the fixed-point point p: its screen-space barycentric
+// coordinates times twice its area (exact integers).
+inline dvec3 edge_functions(const RasterTriangle& t, ivec2 p) {
+  auto edge = [](int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
+    return double((bx - ax) * (py - ay) - (by - ay) * (px - ax));
+  };
+  return dvec3(edge(t.x[1], t.y[1], t.x[2], t.y[2], p.x, p.y), edge(t.x[2], t.y[2], t.x[0], t.y[0], p.x, p.y),
+               edge(t.x[0], t.y[0], t.x[1], t.y[1], p.x, p.y));
+}
 // Screen-space barycentric coordinates of fixed-point point p in triangle t (they sum to 1).
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p);
 

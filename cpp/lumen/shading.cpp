@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "batched_lighting.h"
 #include "parallel.h"
 #include "lights/polygon_irradiance.h"
 #include "ray_offset.h"
@@ -19,6 +20,7 @@ struct SurfaceSample {
   vec3 t;              // interpolated tangent (anisotropic materials only), not yet orthogonal
   rgb kd, ks;          // the material's colours here (textures looked up)
   bool black;          // the back of a one-sided surface
+  bool batched;        // lit by the batchable lights in a SampleBatch (batched_lighting.h)
 };
 
 // A ray owner with this bit set is an index into ShadingScratch::gouraud, not a sample.
@@ -41,6 +43,7 @@ void prepare_materials(FrameShading& f, const mat4& view_from_world) {
                                                  : std::nullopt);
     const bool spectral = bins > 0 && (scene.render.spectral > 0 || m.wants_spectral());
     f.spectral_material.push_back(spectral ? SpectralMaterial(m, f.spectral) : SpectralMaterial());
+    f.material_batch.push_back(spectral ? std::nullopt : batch_model(m));
   }
 }
 
@@ -122,10 +125,10 @@ void compute_vertex_lighting(FrameShading& f, int threads) {
 static vec3 surface_barycentrics(const FrameShading& f, uint32_t id, ivec2 p) {
   const RasterTriangle& rt = f.raster->triangle(id);
   // Screen-space barycentrics → perspective-correct ones: weight by 1/w and renormalise.
-  dvec3 bs = screen_barycentrics(rt, p);
-  dvec3 bw(bs.x * rt.inv_w[0], bs.y * rt.inv_w[1], bs.z * rt.inv_w[2]);
-  bw /= (bw.x + bw.y + bw.z);
-  vec3 b(bw);
+  // (The edge functions' common factor, the triangle's area, cancels in the normalisation.)
+  dvec3 e = edge_functions(rt, p);
+  dvec3 bw(e.x * rt.inv_w[0], e.y * rt.inv_w[1], e.z * rt.inv_w[2]);
+  vec3 b(bw * (1.0 / (bw.x + bw.y + bw.z)));
   if (rt.clipped != kNoTriangle) {
     const PieceBarycentrics& pb = f.raster->piece(rt, id);
     b = b.x * pb.b[0] + b.y * pb.b[1] + b.z * pb.b[2];
@@ -133,35 +136,62 @@ static vec3 surface_barycentrics(const FrameShading& f, uint32_t id, ivec2 p) {
   return b;
 }
 
+// What every sample of one triangle shares: read once for a run of samples on the same triangle
+// (on large triangles, most of a tile).
+struct FaceData {
+  uint32_t id = kNoTriangle;  // raster triangle id
+  uint32_t triangle, object, material;
+  uvec3 t;
+  vec3 p0, p1, p2, n0, n1, n2;
+  vec3 ng;  // unit geometric normal, if the triangle's view-space area is not 0
+  bool has_normal, two_sided, flat, textured;
+};
+
+static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
+  const ViewGeometry& g = *f.geometry;
+  const RasterTriangle& rt = f.raster->triangle(id);
+  face.id = id;
+  face.triangle = rt.triangle;
+  face.object = g.triangle_object[rt.triangle];
+  face.material = f.object_material[face.object];
+  face.t = g.triangles[rt.triangle];
+  face.p0 = g.position[face.t.x], face.p1 = g.position[face.t.y], face.p2 = g.position[face.t.z];
+  face.n0 = g.normal[face.t.x], face.n1 = g.normal[face.t.y], face.n2 = g.normal[face.t.z];
+  const vec3 cross = glm::cross(face.p1 - face.p0, face.p2 - face.p0);
+  const float area2 = glm::length(cross);
+  face.has_normal = area2 > 0.0f && std::isfinite(area2);
+  face.ng = cross * (1.0f / area2);
+  face.two_sided = f.scene->objects[face.object].two_sided;
+  face.flat = f.object_shading[face.object] == ShadingMode::flat;
+  face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
+}
+
 // Reconstructs the surface at one visible sample from the visibility buffer.
-static SurfaceSample reconstruct(const FrameShading& f, const TileVisibility& vis, uint32_t s) {
+static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32_t s, FaceData& face,
+                        SurfaceSample& out) {
   const ViewGeometry& g = *f.geometry;
   const uint32_t id = vis.id[s];
-  const RasterTriangle& rt = f.raster->triangle(id);
+  if (id != face.id) load_face(f, id, face);
   const vec3 b = surface_barycentrics(f, id, vis.position[s]);
-  SurfaceSample out;
   out.sample = s;
-  out.triangle = rt.triangle;
-  const uint32_t object = g.triangle_object[rt.triangle];
-  out.material = f.object_material[object];
+  out.triangle = face.triangle;
+  out.material = face.material;
   out.b = b;
-  const uvec3 t = g.triangles[rt.triangle];
-  const vec3 p0 = g.position[t.x], p1 = g.position[t.y], p2 = g.position[t.z];
-  out.p = b.x * p0 + b.y * p1 + b.z * p2;
+  const uvec3 t = face.t;
+  out.p = b.x * face.p0 + b.y * face.p1 + b.z * face.p2;
   out.V = glm::normalize(-out.p);
-  const vec3 cross = glm::cross(p1 - p0, p2 - p0);
-  const float area2 = glm::length(cross);
   // A sliver whose view-space area rounds to 0 still covered a sample: face the eye.
-  out.ng = area2 > 0.0f && std::isfinite(area2) ? cross / area2 : out.V;
+  out.ng = face.has_normal ? face.ng : out.V;
   const bool front = glm::dot(out.ng, out.V) >= 0.0f;
-  out.black = !front && !f.scene->objects[object].two_sided;
-  vec3 n = b.x * g.normal[t.x] + b.y * g.normal[t.y] + b.z * g.normal[t.z];
+  out.black = !front && !face.two_sided;
+  out.batched = false;
+  vec3 n = b.x * face.n0 + b.y * face.n1 + b.z * face.n2;
   float len = glm::length(n);
-  out.n = (len > 1e-12f && f.object_shading[object] != ShadingMode::flat) ? n / len : out.ng;
+  out.n = (len > 1e-12f && !face.flat) ? n * (1.0f / len) : out.ng;
   out.t = g.tangent.empty() ? vec3(0.0f)
                             : b.x * g.tangent[t.x] + b.y * g.tangent[t.y] + b.z * g.tangent[t.z];
   const Material& m = f.scene->materials[out.material];
-  if (m.textured() && g.object_has_uvs[object]) {  // without UVs: the textures' mean colours
+  if (face.textured) {  // without UVs: the textures' mean colours
     // UVs one pixel right and one down, on the same plane: the sample's footprint in UV, for
     // the mip level; with spp samples a sample covers 1/spp of the pixel.
     auto uv_at = [&](vec3 bb) { return bb.x * g.uv[t.x] + bb.y * g.uv[t.y] + bb.z * g.uv[t.z]; };
@@ -180,7 +210,6 @@ static SurfaceSample reconstruct(const FrameShading& f, const TileVisibility& vi
   // normals disagree with its winding is still lit on the visible side.
   if (!front) out.ng = -out.ng;
   if (glm::dot(out.n, out.ng) < 0.0f) out.n = -out.n;
-  return out;
 }
 
 // The interpolated per-vertex lighting of light l (Gouraud).
@@ -284,8 +313,11 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
-  sc.surfaces.clear();
-  sc.radiance.assign(size_t(w) * size_t(h) * size_t(spp), rgb(0.0f));
+  const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
+  if (sc.surfaces.size() < max_samples) sc.surfaces.resize(max_samples);
+  size_t count = 0;  // the visible samples, sc.surfaces[0, count)
+  sc.radiance.assign(max_samples, rgb(0.0f));
+  FaceData face;
   // Visit the tile in 4x4-pixel blocks so that the shadow rays of a packet are coherent.
   for (int by = 0; by < h; by += 4)
     for (int bx = 0; bx < w; bx += 4)
@@ -293,10 +325,11 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         for (int x = bx; x < std::min(w, bx + 4); ++x)
           for (int s = 0; s < spp; ++s) {
             uint32_t k = uint32_t((size_t(y) * w + x) * spp + s);
-            if (vis.id[k] != kNoTriangle) sc.surfaces.push_back(reconstruct(f, vis, k));
+            if (vis.id[k] != kNoTriangle) reconstruct(f, vis, k, face, sc.surfaces[count++]);
           }
 
-  for (const SurfaceSample& s : sc.surfaces) {
+  for (size_t si = 0; si < count; ++si) {
+    const SurfaceSample& s = sc.surfaces[si];
     if (s.black) continue;
     const Material& m = scene.materials[s.material];
     const SpectralMaterial& sm = f.spectral_material[s.material];
@@ -304,19 +337,57 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     sc.radiance[s.sample] = m.emission + (sm.ka.empty() || m.textured() ? scene.ambient * ka : sm.ambient(scene.ambient, f.spectral));
   }
 
+  // The samples that point and directional lights light in batches: shaded at the sample, with
+  // a model of batched_lighting.h.
+  for (SampleBatch& b : sc.batches) b.reset(count);
+  for (size_t si = 0; si < count; ++si) {
+    SurfaceSample& s = sc.surfaces[si];
+    const auto& model = f.material_batch[s.material];
+    if (s.black || !model || f.object_shading[f.geometry->triangle_object[s.triangle]] != ShadingMode::phong) continue;
+    s.batched = true;
+    const Material& m = scene.materials[s.material];
+    const float* exponent = std::get_if<BlinnPhong>(&m.model) ? &std::get<BlinnPhong>(m.model).n
+                            : std::get_if<Phong>(&m.model) ? &std::get<Phong>(m.model).n : nullptr;
+    SampleBatch& b = sc.batches[size_t(*model)];
+    b.model = *model;
+    b.push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks, exponent ? *exponent : 0.0f);
+  }
+
   size_t rays_traced = 0;
   for (size_t l = 0; l < f.lights.size(); ++l) {
     const ViewLight& light = f.lights[l];
     const bool shadowed = f.tracer && light.casts_shadows;
     const bool exact = uses_exact(f, l);
+    const bool batched = batchable(light);
     const int samples = light.sample_count();
     sc.rays.clear();
     sc.ray_owner.clear();
     sc.ray_contribution.clear();
     sc.gouraud.clear();
-    for (size_t si = 0; si < sc.surfaces.size(); ++si) {
+    if (batched) {
+      const LightPoint x = light.point();
+      for (SampleBatch& b : sc.batches) {
+        if (b.size() == 0) continue;
+        light_batch(b, light);
+        for (size_t i = 0; i < b.size(); ++i) {
+          const rgb c(b.out_r[i], b.out_g[i], b.out_b[i]);
+          if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
+          const SurfaceSample& s = sc.surfaces[b.owner[i]];
+          if (!shadowed) {
+            sc.radiance[s.sample] += c;
+            continue;
+          }
+          const LightSample ls{vec3(b.Lx[i], b.Ly[i], b.Lz[i]), b.distance[i], rgb(0.0f)};
+          sc.rays.push_back(shadow_ray(f, s, l, x, ls, ShadingMode::phong));
+          sc.ray_owner.push_back(s.sample);
+          sc.ray_contribution.push_back(c);
+          if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
+        }
+      }
+    }
+    for (size_t si = 0; si < count; ++si) {
       const SurfaceSample& s = sc.surfaces[si];
-      if (s.black) continue;
+      if (s.black || (batched && s.batched)) continue;
       const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
       const ivec2 pos = vis.position[s.sample];
       const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
@@ -370,7 +441,10 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   }
 
   if (scene.fog.mode != Fog::Mode::none)
-    for (const SurfaceSample& s : sc.surfaces) sc.radiance[s.sample] = scene.fog.apply(sc.radiance[s.sample], glm::length(s.p));
+    for (size_t si = 0; si < count; ++si) {
+      const SurfaceSample& s = sc.surfaces[si];
+      sc.radiance[s.sample] = scene.fog.apply(sc.radiance[s.sample], glm::length(s.p));
+    }
 
   // Resolve: the box filter, the mean of the pixel's samples.
   const float inv_spp = 1.0f / float(spp);

@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "batched_lighting.h"
 #include "rasterizer.h"
 #include "scene.h"
 #include "shadow_rays.h"
@@ -33,6 +34,7 @@ struct FrameShading {
   // contribution at each vertex, lit with the vertex normal n (side 0) and with -n (side 1);
   // a face picks, per vertex, the side that agrees with its visible side.
   std::vector<rgb> vertex_lighting;
+  std::vector<std::optional<BatchModel>> material_batch;  // per material: its batch, if any
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
 };
@@ -65,6 +67,7 @@ struct ShadingScratch {
   std::vector<rgb> ray_contribution;
   std::vector<uint8_t> visible;
   std::vector<rgb> radiance;
+  SampleBatch batches[3];  // one per BatchModel
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
   ShadingScratch();
   ~ShadingScratch();

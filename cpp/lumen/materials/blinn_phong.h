@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "lobes.h"
+#include "power.h"
 
 namespace lumen {
 struct BlinnPhong {
@@ -20,7 +21,7 @@ struct BlinnPhong {
     // L = -V: H is undefined; that needs N·V = -N·L < 0, so the highlight is 0 there.
     float NoH = len > 1e-12f ? glm::clamp(glm::dot(d.N, sum) / len, 0.0f, 1.0f) : 0.0f;
     out.diffuse = 1.0f;
-    out.specular = std::pow(NoH, n) / std::max(d.NoL, kMinCosine);
+    out.specular = power(NoH, n) / std::max(d.NoL, kMinCosine);
     out.cosine = d.NoL;
     return out;
   }

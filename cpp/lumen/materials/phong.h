@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "lobes.h"
+#include "power.h"
 
 namespace lumen {
 struct Phong {
@@ -19,7 +20,7 @@ struct Phong {
     vec3 R = 2.0f * d.NoL * d.N - d.L;
     float RoV = glm::clamp(glm::dot(R, d.V), 0.0f, 1.0f);
     out.diffuse = 1.0f;
-    out.specular = std::pow(RoV, n) / std::max(d.NoL, kMinCosine);
+    out.specular = power(RoV, n) / std::max(d.NoL, kMinCosine);
     out.cosine = d.NoL;
     return out;
   }

@@ -1,0 +1,49 @@
+// Many shading samples lit by one light at once: the common case of point and directional
+// lights on the Lambert, Phong and Blinn-Phong models in RGB (no Fresnel term), shaded at the
+// sample. The formulas are those of light.h, lights/attenuation.h and
+// materials/{lambert,phong,blinn_phong}.h, operation for operation, so the result is the same to
+// the bit (tests/cpp/test_batched_lighting.cpp), but laid out as structure-of-arrays loops that
+// the compiler turns into SIMD (8 or 16 samples per instruction with AVX2 or AVX-512).
+#pragma once
+#include <optional>
+#include <vector>
+
+#include "light.h"
+#include "material.h"
+
+namespace lumen {
+
+enum class BatchModel { lambert, phong, blinn_phong };
+
+// The batch a material's samples can join, if any.
+std::optional<BatchModel> batch_model(const Material& m);
+// Whether a light can light a batch (point and directional lights).
+bool batchable(const ViewLight& light);
+
+// Samples of one model, in structure-of-arrays form. The arrays only grow: a batch is reused
+// from tile to tile without allocating.
+struct SampleBatch {
+  BatchModel model = BatchModel::lambert;
+  std::vector<uint32_t> owner;  // the caller's index of each sample
+  std::vector<float> px, py, pz, nx, ny, nz, vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n;
+  std::vector<int32_t> integer_n;  // power.h's integer_exponent(n)
+  // The last light_batch: what the light gives each sample (L, distance, as in LightSample)
+  // and f·max(0, N·L)·E⊥, the unshadowed radiance it reflects (0 where the light is behind).
+  std::vector<float> Lx, Ly, Lz, distance, out_r, out_g, out_b;
+
+  size_t size() const { return count_; }
+  // Room for up to `capacity` samples; empties the batch.
+  void reset(size_t capacity);
+  void push(uint32_t owner, vec3 p, vec3 n, vec3 V, rgb kd, rgb ks, float exponent);
+
+ private:
+  friend void light_batch(SampleBatch& b, const ViewLight& light);
+  size_t count_ = 0;
+  std::vector<float> E_r, E_g, E_b, NoL, lobe;
+  std::vector<double> base, power;
+};
+
+// Lights every sample of the batch with `light` (batchable(light)): fills L, distance and out.
+void light_batch(SampleBatch& b, const ViewLight& light);
+
+}  // namespace lumen
