@@ -112,6 +112,7 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["ms_vertex"] = s.ms_vertex;
   d["ms_setup"] = s.ms_setup;
   d["ms_bvh"] = s.ms_bvh;
+  d["bvh_built"] = s.bvh_built;
   d["ms_tiles"] = s.ms_tiles;
   d["thread_ms_raster"] = s.thread_ms_raster;
   d["thread_ms_shade"] = s.thread_ms_shade;
@@ -130,7 +131,8 @@ py::object render(const Scene& scene_in, std::optional<int> width, std::optional
                   std::optional<int> area_samples, std::optional<bool> ray_packets,
                   py::object progress,
                   bool report) {
-  Scene scene = scene_in;  // overrides apply to this render only
+  lumen::share_render_cache(scene_in);  // the copy below shares it
+  Scene scene = scene_in;               // overrides apply to this render only
   lumen::RenderSettings& r = scene.render;
   if (width) r.width = *width;
   if (height) r.height = *height;

@@ -21,8 +21,9 @@ static inline int64_t fill_bias(int32_t ax, int32_t ay, int32_t bx, int32_t by) 
   return inclusive ? 0 : -1;
 }
 
-RasterSetup::RasterSetup(const ViewGeometry& g, int width, int height, int threads)
-    : width_(width), height_(height) {
+void RasterSetup::build(const ViewGeometry& g, int width, int height, int threads) {
+  width_ = width;
+  height_ = height;
   tiles_x_ = (width + kTileSize - 1) / kTileSize;
   tiles_y_ = (height + kTileSize - 1) / kTileSize;
   // A chunk holds at most 2^16 raster triangles; an input triangle yields at most 7 pieces.
@@ -47,7 +48,10 @@ size_t RasterSetup::triangle_count() const {
 }
 
 void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const {
-  out.bins.assign(tile_count(), {});
+  out.triangles.clear();
+  out.clipped.clear();
+  out.pending_tile.clear();
+  out.pending_id.clear();
   for (size_t t = begin; t < end; ++t) {
     const uvec3 tri = g.triangles[t];
     ClipVertex v[3] = {{g.clip[tri.x], {1, 0, 0}}, {g.clip[tri.y], {0, 1, 0}}, {g.clip[tri.z], {0, 0, 1}}};
@@ -64,6 +68,13 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
       emit(piece, uint32_t(t), true, out);
     }
   }
+  // Counting sort of the (tile, triangle) pairs by tile; stable, so each bin keeps submission order.
+  out.bin_start.assign(tile_count() + 1, 0u);
+  for (uint32_t tile : out.pending_tile) ++out.bin_start[tile + 1];
+  for (size_t t = 0; t < tile_count(); ++t) out.bin_start[t + 1] += out.bin_start[t];
+  out.binned.resize(out.pending_id.size());
+  std::vector<uint32_t> fill(out.bin_start.begin(), out.bin_start.end() - 1);
+  for (size_t k = 0; k < out.pending_id.size(); ++k) out.binned[fill[out.pending_tile[k]]++] = out.pending_id[k];
 }
 
 void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const {
@@ -106,7 +117,7 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   out.triangles.push_back(r);
   for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
     for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx)
-      out.bins[size_t(ty) * size_t(tiles_x_) + size_t(tx)].push_back(id);
+      out.pending_tile.push_back(uint32_t(ty * tiles_x_ + tx)), out.pending_id.push_back(id);
 }
 
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {

@@ -41,7 +41,10 @@ struct TileRange {
 class RasterSetup {
  public:
   // Clip, project, snap and bin every triangle of `g` for a width x height image.
-  RasterSetup(const ViewGeometry& g, int width, int height, int threads);
+  RasterSetup(const ViewGeometry& g, int width, int height, int threads) { build(g, width, height, threads); }
+  RasterSetup() = default;
+  // The same, into this set-up's buffers (kept from the last frame: no allocation where they fit).
+  void build(const ViewGeometry& g, int width, int height, int threads);
 
   int tiles_x() const { return tiles_x_; }
   int tiles_y() const { return tiles_y_; }
@@ -57,9 +60,11 @@ class RasterSetup {
   // Calls fn(id, triangle) for each triangle binned to tile t, in submission order.
   template <class Fn>
   void for_each_in_tile(size_t t, Fn&& fn) const {
-    for (size_t c = 0; c < chunks_.size(); ++c)
-      for (uint32_t local : chunks_[c].bins[t])
-        fn(uint32_t(c << kChunkBits) | local, chunks_[c].triangles[local]);
+    for (size_t c = 0; c < chunks_.size(); ++c) {
+      const Chunk& chunk = chunks_[c];
+      for (uint32_t k = chunk.bin_start[t]; k < chunk.bin_start[t + 1]; ++k)
+        fn(uint32_t(c << kChunkBits) | chunk.binned[k], chunk.triangles[chunk.binned[k]]);
+    }
   }
 
  private:
@@ -70,12 +75,14 @@ class RasterSetup {
   struct Chunk {
     std::vector<RasterTriangle> triangles;  // up to ~3 per input triangle when clipped
     std::vector<PieceBarycentrics> clipped;
-    std::vector<std::vector<uint32_t>> bins;
+    // The bins, flat: tile t's triangles are binned[bin_start[t] .. bin_start[t + 1]).
+    std::vector<uint32_t> bin_start, binned;
+    std::vector<uint32_t> pending_tile, pending_id;  // (tile, triangle) pairs before sorting
   };
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
   void emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const;
 
-  int width_, height_, tiles_x_, tiles_y_;
+  int width_ = 0, height_ = 0, tiles_x_ = 0, tiles_y_ = 0;
   std::vector<Chunk> chunks_;
 };
 

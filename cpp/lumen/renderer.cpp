@@ -1,9 +1,11 @@
 #include "renderer.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -17,6 +19,50 @@
 
 namespace lumen {
 
+// What a scene's renders keep from frame to frame: every buffer a frame fills (so that a frame
+// allocates only where it has more to hold than the last), the sphere tessellations, and the
+// shadow BVH with the view-space geometry it was built over, reused while that is unchanged
+// (same camera, objects, transforms and tessellations: re-renders with other lights,
+// materials, samples or shading modes build no BVH).
+struct RenderCache {
+  std::mutex busy;  // one render at a time uses it; a concurrent render makes its own
+  TessellationCache tessellation;
+  ViewGeometry geometry;
+  RasterSetup raster;
+  std::vector<TileVisibility> visibility;              // per worker
+  std::vector<std::unique_ptr<ShadingScratch>> scratch;  // per worker
+  struct BvhSource {
+    mat4 view_from_world{0.0f};
+    std::vector<FrameObject> objects;
+    std::vector<std::shared_ptr<const Mesh>> meshes;  // kept alive: the objects point into them
+    std::vector<TriangleGroup> groups;
+    bool operator==(const BvhSource& o) const {
+      return view_from_world == o.view_from_world && objects == o.objects && meshes == o.meshes &&
+             groups.size() == o.groups.size() &&
+             std::equal(groups.begin(), groups.end(), o.groups.begin(), [](const TriangleGroup& a, const TriangleGroup& b) {
+               return a.first == b.first && a.count == b.count;
+             });
+    }
+  } bvh_source;
+  std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles
+  std::vector<uvec3> bvh_triangles;
+  std::unique_ptr<ShadowRayTracer> tracer;
+};
+
+std::shared_ptr<RenderCache> share_render_cache(const Scene& scene) {
+  static std::mutex creating;
+  std::lock_guard<std::mutex> guard(creating);
+  if (!scene.cache) scene.cache = std::make_shared<RenderCache>();
+  return scene.cache;
+}
+
+// The scene's cache, or, while another render of the same scene holds it, a new one.
+static std::shared_ptr<RenderCache> acquire_cache(const Scene& scene, std::unique_lock<std::mutex>& lock) {
+  std::shared_ptr<RenderCache> cache = share_render_cache(scene);
+  lock = std::unique_lock<std::mutex>(cache->busy, std::try_to_lock);
+  return lock.owns_lock() ? cache : std::make_shared<RenderCache>();
+}
+
 using Clock = std::chrono::steady_clock;
 static double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -28,20 +74,23 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   const auto t_start = Clock::now();
   const int threads = resolve_thread_count(rs.threads);
   stats.threads = threads;
+  std::unique_lock<std::mutex> cache_lock;
+  const std::shared_ptr<RenderCache> cache = acquire_cache(scene, cache_lock);
 
   // Vertex stage.
   auto t0 = Clock::now();
   FrameTransforms xf{view_from_world(scene.camera), clip_from_view(scene.camera, rs.width, rs.height),
                      focal_length_px(scene.camera, rs.width, rs.height)};
-  TessellationCache tessellation;
-  std::vector<FrameObject> objects = frame_objects(scene, xf, tessellation);
-  ViewGeometry geometry = run_vertex_stage(objects, xf, threads);
+  std::vector<FrameObject> objects = frame_objects(scene, xf, cache->tessellation);
+  ViewGeometry& geometry = cache->geometry;
+  run_vertex_stage(objects, xf, threads, geometry);
   stats.triangles = geometry.triangles.size();
   stats.ms_vertex = ms_since(t0);
 
   // Clipping, set-up and binning.
   t0 = Clock::now();
-  RasterSetup raster(geometry, rs.width, rs.height, threads);
+  RasterSetup& raster = cache->raster;
+  raster.build(geometry, rs.width, rs.height, threads);
   stats.raster_triangles = raster.triangle_count();
   stats.ms_setup = ms_since(t0);
 
@@ -63,7 +112,6 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   prepare_materials(shading, xf.view_from_world);
   compute_vertex_lighting(shading, threads);
   t0 = Clock::now();
-  std::unique_ptr<ShadowRayTracer> tracer;
   if (rs.shadows && any_shadows && !geometry.triangles.empty()) {
     // Each area light's own surface is a group that its own shadow rays pass through.
     std::vector<TriangleGroup> groups;
@@ -74,9 +122,19 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
       groups.push_back({first, end - first});
       shading.light_group[size_t(scene.objects[o].emitter_light)] = uint32_t(groups.size());
     }
-    tracer = std::make_unique<ShadowRayTracer>(geometry.position.data(), geometry.vertex_count(),
-                                               geometry.triangles.data(), geometry.triangles.size(), groups);
-    shading.tracer = tracer.get();
+    RenderCache::BvhSource source{xf.view_from_world, objects, {}, groups};
+    for (const Object& o : scene.objects) source.meshes.push_back(o.mesh);
+    if (!cache->tracer || !(cache->bvh_source == source)) {
+      cache->tracer.reset();
+      cache->bvh_positions = geometry.position;
+      cache->bvh_triangles = geometry.triangles;
+      cache->tracer = std::make_unique<ShadowRayTracer>(cache->bvh_positions.data(), geometry.vertex_count(),
+                                                        cache->bvh_triangles.data(), cache->bvh_triangles.size(),
+                                                        groups);
+      cache->bvh_source = std::move(source);
+      stats.bvh_built = true;
+    }
+    shading.tracer = cache->tracer.get();
   }
   stats.ms_bvh = ms_since(t0);
 
@@ -94,9 +152,12 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   std::mutex mutex;
   std::condition_variable finished;
   int running = threads;
-  auto worker = [&] {
-    TileVisibility vis;
-    ShadingScratch scratch;
+  cache->visibility.resize(size_t(threads));
+  while (cache->scratch.size() < size_t(threads)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
+  auto worker = [&](int index) {
+    TileVisibility& vis = cache->visibility[size_t(index)];
+    ShadingScratch& scratch = *cache->scratch[size_t(index)];
+    scratch.shadow_ns = 0;
     try {
       for (size_t t; !stop && (t = next.fetch_add(1)) < tiles;) {
         auto a = Clock::now();
@@ -119,7 +180,7 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   };
   if (progress && !progress(0.0)) throw RenderCancelled();  // asked before any tile starts
   std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
   bool cancelled = false;
   {
     std::unique_lock<std::mutex> lock(mutex);

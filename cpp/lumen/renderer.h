@@ -5,6 +5,7 @@
 // image is the same bit for bit whatever the number of threads.
 #pragma once
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "scene.h"
@@ -22,6 +23,7 @@ struct RenderStats {
   double thread_ms_shadow_rays = 0;                  // part of shade: inside Embree
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;
   int threads = 0;
+  bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
 };
 
 // Called from the rendering thread every ~50 ms with the fraction of tiles done; return false
@@ -29,5 +31,9 @@ struct RenderStats {
 using ProgressFn = std::function<bool(double fraction)>;
 
 Image render(const Scene& scene, RenderStats* stats = nullptr, const ProgressFn& progress = {});
+
+// Gives the scene its render cache now (render() does it otherwise), so that copies made of it
+// for one render (with other settings) share the buffers and the BVH.
+std::shared_ptr<RenderCache> share_render_cache(const Scene& scene);
 
 }  // namespace lumen

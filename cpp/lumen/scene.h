@@ -16,6 +16,8 @@
 
 namespace lumen {
 
+struct RenderCache;  // renderer.cpp
+
 struct Camera {
   vec3 eye{0.0f, 0.0f, 5.0f}, target{0.0f}, up{0.0f, 1.0f, 0.0f};
   float fov_deg = 40.0f;   // full field of view along fov_axis
@@ -65,6 +67,9 @@ struct Scene {
   std::vector<Object> objects;
   std::vector<Light> lights;
   std::vector<std::string> warnings;  // unknown keys and the like: reported, not fatal
+  // What this scene's renders keep from frame to frame (renderer.cpp): buffers, and the shadow
+  // BVH while the geometry seen from the camera stays the same. Shared by copies of the scene.
+  mutable std::shared_ptr<RenderCache> cache;
 };
 
 }  // namespace lumen

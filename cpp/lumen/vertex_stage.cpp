@@ -58,8 +58,8 @@ std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms
   return out;
 }
 
-ViewGeometry run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t,
-                              int threads) {
+void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t, int threads,
+                      ViewGeometry& g) {
   size_t nv = 0, nt = 0;
   bool any_tangents = false;
   for (const FrameObject& o : objects) {
@@ -67,14 +67,17 @@ ViewGeometry run_vertex_stage(const std::vector<FrameObject>& objects, const Fra
     nt += o.mesh->triangles.size();
     any_tangents = any_tangents || !o.mesh->tangents.empty();
   }
-  ViewGeometry g;
-  g.position.resize(nv + 1, vec3(0.0f));
+  g.position.resize(nv + 1);
+  g.position[nv] = vec3(0.0f);  // the padding
   g.normal.resize(nv);
   g.uv.resize(nv);
-  if (any_tangents) g.tangent.resize(nv, vec3(0.0f));
+  if (any_tangents) g.tangent.assign(nv, vec3(0.0f));
+  else g.tangent.clear();
   g.clip.resize(nv);
   g.triangles.resize(nt);
   g.triangle_object.resize(nt);
+  g.object_first_triangle.clear();
+  g.object_has_uvs.clear();
 
   // Work items of about 16k vertices, so that big meshes are split over the threads.
   struct Chunk { size_t object, begin, end, first_vertex, first_triangle; };
@@ -125,7 +128,6 @@ ViewGeometry run_vertex_stage(const std::vector<FrameObject>& objects, const Fra
       g.triangle_object[ch.first_triangle + i] = uint32_t(ch.object);
     }
   });
-  return g;
 }
 
 }  // namespace lumen

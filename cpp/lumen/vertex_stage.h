@@ -40,10 +40,12 @@ class TessellationCache {
 struct FrameObject {
   const Mesh* mesh;
   mat4 world_from_model;
+  bool operator==(const FrameObject& o) const { return mesh == o.mesh && world_from_model == o.world_from_model; }
 };
 std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms& t, TessellationCache& cache);
 
-ViewGeometry run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t,
-                              int threads);
+// Fills g (its buffers are reused: a frame allocates only where it has more to hold).
+void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t, int threads,
+                      ViewGeometry& g);
 
 }  // namespace lumen

@@ -1,0 +1,78 @@
+"""What renders keep from frame to frame (renderer.cpp's RenderCache): the same image whether
+the buffers and the shadow BVH are fresh or kept, a BVH built again whenever the geometry seen
+from the camera changes, and renders of one scene from several threads at once."""
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+import lumen_cpp
+from lumen_cpp.bench import sphere_grid_scene
+
+
+def scene(**render):
+    sc = sphere_grid_scene(3000, grid=3, size=96, lights=2, shadows=True)
+    sc["render"].update(render)
+    return sc
+
+
+def test_a_kept_bvh_gives_the_image_a_new_one_gives():
+    fresh = lumen_cpp.render(scene())  # a new Scene: everything built for this frame
+    sc = lumen_cpp.load_scene(scene())
+    first, r1 = lumen_cpp.render(sc, report=True)
+    again, r2 = lumen_cpp.render(sc, report=True)
+    assert r1["bvh_built"] and not r2["bvh_built"]
+    assert np.array_equal(first, fresh) and np.array_equal(again, fresh)
+    # another shading mode or sample count reuses the BVH, and equals a fresh render of it
+    for overrides in ({"spp": 4}, {"shading": "gouraud"}, {"shading": "flat"}):
+        img, r = lumen_cpp.render(sc, report=True, **overrides)
+        assert not r["bvh_built"], overrides
+        assert np.array_equal(img, lumen_cpp.render(scene(), **overrides)), overrides
+
+
+def test_the_bvh_is_built_again_when_the_geometry_changes():
+    sc = lumen_cpp.load_scene(scene())
+    lumen_cpp.render(sc)
+    # a smaller image: the same meshes, so the same view-space geometry
+    assert not lumen_cpp.render(sc, report=True, width=48, height=48)[1]["bvh_built"]
+    # a different camera is a different scene: its own cache
+    moved = scene()
+    moved["camera"]["eye"] = [0.5, 2.5, 3.0]
+    img, r = lumen_cpp.render(lumen_cpp.load_scene(moved), report=True)
+    assert r["bvh_built"] and np.array_equal(img, lumen_cpp.render(moved))
+    # shadows off, then on again: the kept BVH serves, and the shadows are back
+    off = lumen_cpp.render(sc, shadows=False)
+    on, r = lumen_cpp.render(sc, report=True)
+    assert not r["bvh_built"] and (off >= on).all() and (off > on).any()
+
+
+def test_analytic_spheres_tessellated_for_another_size_rebuild_the_bvh():
+    sc = {"camera": {"eye": [0, 1, 4], "target": [0, 0, 0]}, "image": {"width": 64, "height": 64},
+          "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},
+          "objects": [{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "m"},
+                      {"type": "rectangle", "material": "m", "transform": {"rotate_deg": [-90, 0, 0], "scale": 3}}],
+          "lights": [{"type": "point", "position": [1, 4, 1], "intensity": [20, 20, 20]}]}
+    loaded = lumen_cpp.load_scene(sc)
+    assert lumen_cpp.render(loaded, report=True)[1]["bvh_built"]
+    big, r = lumen_cpp.render(loaded, report=True, width=512, height=512)  # more sphere segments
+    assert r["bvh_built"] and np.array_equal(big, lumen_cpp.render(sc, width=512, height=512))
+    small, r = lumen_cpp.render(loaded, report=True)
+    assert r["bvh_built"] and np.array_equal(small, lumen_cpp.render(sc))
+
+
+def test_one_scene_rendered_from_four_threads_at_once():
+    sc = lumen_cpp.load_scene(scene(spp=2))
+    expected = lumen_cpp.render(scene(spp=2))
+    images = [None] * 4
+
+    def work(i):
+        images[i] = lumen_cpp.render(sc, threads=1)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for img in images:
+        assert np.array_equal(img, expected)
