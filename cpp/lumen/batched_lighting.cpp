@@ -13,6 +13,12 @@ std::optional<BatchModel> batch_model(const Material& m) {
   return std::nullopt;
 }
 
+float specular_exponent(const Material& m) {
+  if (const auto* p = std::get_if<Phong>(&m.model)) return p->n;
+  if (const auto* b = std::get_if<BlinnPhong>(&m.model)) return b->n;
+  return 0.0f;
+}
+
 bool batchable(const ViewLight& light) {
   return std::holds_alternative<PointLight>(light.model) || std::holds_alternative<DirectionalLight>(light.model);
 }

@@ -17,6 +17,8 @@ enum class BatchModel { lambert, phong, blinn_phong };
 
 // The batch a material's samples can join, if any.
 std::optional<BatchModel> batch_model(const Material& m);
+// The exponent n of Phong and Blinn-Phong materials (0 for the others).
+float specular_exponent(const Material& m);
 // Whether a light can light a batch (point and directional lights).
 bool batchable(const ViewLight& light);
 

@@ -121,11 +121,8 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
 }
 
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {
-  double e0 = double(edge(t.x[1], t.y[1], t.x[2], t.y[2], p.x, p.y));
-  double e1 = double(edge(t.x[2], t.y[2], t.x[0], t.y[0], p.x, p.y));
-  double e2 = double(edge(t.x[0], t.y[0], t.x[1], t.y[1], p.x, p.y));
-  double area = e0 + e1 + e2;
-  return dvec3(e0, e1, e2) / area;
+  const dvec3 e = edge_functions(t, p);
+  return e / (e.x + e.y + e.z);
 }
 
 void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis) {

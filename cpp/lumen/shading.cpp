@@ -345,12 +345,9 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     const auto& model = f.material_batch[s.material];
     if (s.black || !model || f.object_shading[f.geometry->triangle_object[s.triangle]] != ShadingMode::phong) continue;
     s.batched = true;
-    const Material& m = scene.materials[s.material];
-    const float* exponent = std::get_if<BlinnPhong>(&m.model) ? &std::get<BlinnPhong>(m.model).n
-                            : std::get_if<Phong>(&m.model) ? &std::get<Phong>(m.model).n : nullptr;
     SampleBatch& b = sc.batches[size_t(*model)];
     b.model = *model;
-    b.push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks, exponent ? *exponent : 0.0f);
+    b.push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks, specular_exponent(scene.materials[s.material]));
   }
 
   size_t rays_traced = 0;
