@@ -5,11 +5,20 @@
 # .venv/bin). Re-running it rebuilds incrementally (build/setup keeps the CMake build).
 #   bash scripts/setup.sh          # to render
 #   bash scripts/setup.sh --test   # also the test tools and the C++ unit tests
+#   bash scripts/setup.sh --peer   # also the OpenGL peer (Mesa llvmpipe through moderngl) for
+#                                  # python -m lumen_cpp bench --peer
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 with_tests=0
-[ "${1:-}" = "--test" ] && with_tests=1
+with_peer=0
+for arg in "$@"; do
+  case "$arg" in
+    --test) with_tests=1 ;;
+    --peer) with_peer=1 ;;
+    *) echo "setup: unknown option $arg (known: --test, --peer)" >&2; exit 2 ;;
+  esac
+done
 
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
@@ -18,6 +27,7 @@ packages=(build-essential cmake ninja-build pkg-config python3-dev python3-venv
           libembree-dev libglm-dev nlohmann-json3-dev libtinyobjloader-dev libstb-dev
           libcli11-dev libtbb-dev)
 [ "$with_tests" = 1 ] && packages+=(libgtest-dev)
+[ "$with_peer" = 1 ] && packages+=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -35,6 +45,7 @@ fi
 pip=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 "${pip[@]}" "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24"
 [ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7"
+[ "$with_peer" = 1 ] && "${pip[@]}" moderngl glcontext
 
 # No build isolation and a fixed build folder: a second run only recompiles what changed.
 "${pip[@]}" --no-build-isolation -Cbuild-dir=build/setup \
