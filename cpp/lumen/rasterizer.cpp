@@ -7,10 +7,6 @@
 
 namespace lumen {
 
-static inline int64_t edge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
-  return (bx - ax) * (py - ay) - (by - ay) * (px - ax);
-}
-
 // Top-left rule for a positively oriented triangle in y-down screen space: an edge a→b is
 // inclusive when it is a left edge (going up, dy < 0) or a top edge (horizontal, going right).
 // The same edge seen from the neighbouring triangle runs the other way, so exactly one of the
@@ -93,7 +89,7 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
     r.inv_w[k] = inv_w;
     bary[k] = v[k].bary;
   }
-  int64_t area2 = edge(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]);
+  int64_t area2 = edge_function(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]);
   if (area2 == 0) return;  // degenerate on the sub-pixel grid: covers no sample
   if (area2 < 0) {         // seen from behind: reorder to positive orientation
     std::swap(r.x[1], r.x[2]);
@@ -159,7 +155,7 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
       c[k] = double(int64_t(t.y[j] - t.y[i]) * t.x[i] - int64_t(t.x[j] - t.x[i]) * t.y[i]);
       bias[k] = double(fill_bias(t.x[i], t.y[i], t.x[j], t.y[j]));
     }
-    const double inv_area = 1.0 / double(edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]));
+    const double inv_area = 1.0 / double(edge_function(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]));
     const double iw0 = t.inv_w[0], iw1 = t.inv_w[1], iw2 = t.inv_w[2];
     int bx0 = std::max(r.x0, std::min({t.x[0], t.x[1], t.x[2]}) >> kSubpixelBits) - r.x0;
     int by0 = std::max(r.y0, std::min({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;

@@ -100,14 +100,16 @@ struct TileVisibility {
 
 void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis);
 
+// The edge function of a→b at p, (b.x-a.x)(p.y-a.y) - (b.y-a.y)(p.x-a.x): exact in 64 bits.
+inline int64_t edge_function(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
+  return (bx - ax) * (py - ay) - (by - ay) * (px - ax);
+}
 // The edge functions of triangle t at the fixed-point point p: its screen-space barycentric
 // coordinates times twice its area (exact integers).
 inline dvec3 edge_functions(const RasterTriangle& t, ivec2 p) {
-  auto edge = [](int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
-    return double((bx - ax) * (py - ay) - (by - ay) * (px - ax));
-  };
-  return dvec3(edge(t.x[1], t.y[1], t.x[2], t.y[2], p.x, p.y), edge(t.x[2], t.y[2], t.x[0], t.y[0], p.x, p.y),
-               edge(t.x[0], t.y[0], t.x[1], t.y[1], p.x, p.y));
+  return dvec3(double(edge_function(t.x[1], t.y[1], t.x[2], t.y[2], p.x, p.y)),
+               double(edge_function(t.x[2], t.y[2], t.x[0], t.y[0], p.x, p.y)),
+               double(edge_function(t.x[0], t.y[0], t.x[1], t.y[1], p.x, p.y)));
 }
 // Screen-space barycentric coordinates of fixed-point point p in triangle t (they sum to 1).
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p);
