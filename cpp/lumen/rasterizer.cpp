@@ -69,8 +69,9 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
   for (uint32_t tile : out.pending_tile) ++out.bin_start[tile + 1];
   for (size_t t = 0; t < tile_count(); ++t) out.bin_start[t + 1] += out.bin_start[t];
   out.binned.resize(out.pending_id.size());
-  std::vector<uint32_t> fill(out.bin_start.begin(), out.bin_start.end() - 1);
-  for (size_t k = 0; k < out.pending_id.size(); ++k) out.binned[fill[out.pending_tile[k]]++] = out.pending_id[k];
+  out.bin_fill.assign(out.bin_start.begin(), out.bin_start.end() - 1);
+  for (size_t k = 0; k < out.pending_id.size(); ++k)
+    out.binned[out.bin_fill[out.pending_tile[k]]++] = out.pending_id[k];
 }
 
 void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const {

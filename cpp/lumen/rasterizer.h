@@ -78,6 +78,7 @@ class RasterSetup {
     // The bins, flat: tile t's triangles are binned[bin_start[t] .. bin_start[t + 1]).
     std::vector<uint32_t> bin_start, binned;
     std::vector<uint32_t> pending_tile, pending_id;  // (tile, triangle) pairs before sorting
+    std::vector<uint32_t> bin_fill;                  // the sort's next free place in each bin
   };
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
   void emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const;

@@ -1,6 +1,5 @@
 #include "renderer.h"
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -38,10 +37,7 @@ struct RenderCache {
     std::vector<TriangleGroup> groups;
     bool operator==(const BvhSource& o) const {
       return view_from_world == o.view_from_world && objects == o.objects && meshes == o.meshes &&
-             groups.size() == o.groups.size() &&
-             std::equal(groups.begin(), groups.end(), o.groups.begin(), [](const TriangleGroup& a, const TriangleGroup& b) {
-               return a.first == b.first && a.count == b.count;
-             });
+             groups == o.groups;
     }
   } bvh_source;
   std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles

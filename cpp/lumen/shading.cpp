@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include "batched_lighting.h"
 #include "parallel.h"
@@ -44,6 +45,7 @@ void prepare_materials(FrameShading& f, const mat4& view_from_world) {
     const bool spectral = bins > 0 && (scene.render.spectral > 0 || m.wants_spectral());
     f.spectral_material.push_back(spectral ? SpectralMaterial(m, f.spectral) : SpectralMaterial());
     f.material_batch.push_back(spectral ? std::nullopt : batch_model(m));
+    f.material_exponent.push_back(specular_exponent(m));
   }
 }
 
@@ -145,6 +147,7 @@ struct FaceData {
   vec3 p0, p1, p2, n0, n1, n2;
   vec3 ng;  // unit geometric normal, if the triangle's view-space area is not 0
   bool has_normal, two_sided, flat, textured;
+  bool batched;  // shaded at the sample with a model of batched_lighting.h
 };
 
 static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
@@ -163,6 +166,7 @@ static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
   face.ng = cross * (1.0f / area2);
   face.two_sided = f.scene->objects[face.object].two_sided;
   face.flat = f.object_shading[face.object] == ShadingMode::flat;
+  face.batched = f.object_shading[face.object] == ShadingMode::phong && f.material_batch[face.material].has_value();
   face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
 }
 
@@ -184,7 +188,7 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
   out.ng = face.has_normal ? face.ng : out.V;
   const bool front = glm::dot(out.ng, out.V) >= 0.0f;
   out.black = !front && !face.two_sided;
-  out.batched = false;
+  out.batched = face.batched && !out.black;
   vec3 n = b.x * face.n0 + b.y * face.n1 + b.z * face.n2;
   float len = glm::length(n);
   out.n = (len > 1e-12f && !face.flat) ? n * (1.0f / len) : out.ng;
@@ -339,15 +343,15 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
 
   // The samples that point and directional lights light in batches: shaded at the sample, with
   // a model of batched_lighting.h.
-  for (SampleBatch& b : sc.batches) b.reset(count);
+  for (size_t m = 0; m < std::size(sc.batches); ++m) {
+    sc.batches[m].model = BatchModel(m);
+    sc.batches[m].reset(count);
+  }
   for (size_t si = 0; si < count; ++si) {
-    SurfaceSample& s = sc.surfaces[si];
-    const auto& model = f.material_batch[s.material];
-    if (s.black || !model || f.object_shading[f.geometry->triangle_object[s.triangle]] != ShadingMode::phong) continue;
-    s.batched = true;
-    SampleBatch& b = sc.batches[size_t(*model)];
-    b.model = *model;
-    b.push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks, specular_exponent(scene.materials[s.material]));
+    const SurfaceSample& s = sc.surfaces[si];
+    if (!s.batched) continue;
+    sc.batches[size_t(*f.material_batch[s.material])].push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks,
+                                                           f.material_exponent[s.material]);
   }
 
   size_t rays_traced = 0;

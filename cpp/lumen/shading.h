@@ -35,6 +35,7 @@ struct FrameShading {
   // a face picks, per vertex, the side that agrees with its visible side.
   std::vector<rgb> vertex_lighting;
   std::vector<std::optional<BatchModel>> material_batch;  // per material: its batch, if any
+  std::vector<float> material_exponent;                   // per material: specular_exponent()
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
 };

@@ -22,6 +22,7 @@ struct ShadowRay {
 // shadow the light's own samples (it would, where the tessellation cuts inside the true shape).
 struct TriangleGroup {
   size_t first, count;
+  bool operator==(const TriangleGroup& o) const { return first == o.first && count == o.count; }
 };
 
 class ShadowRayTracer {

@@ -38,6 +38,13 @@ def uv_sphere(seg: int, rings: int):
     return pos, np.concatenate([t1, t2]).astype(np.uint32)
 
 
+def parse_count(text: str) -> int:
+    """A count with an optional k or M suffix: "10k" → 10000, "1M" → 1000000, "256" → 256."""
+    text = text.strip().lower()
+    scale = {"k": 1e3, "m": 1e6}.get(text[-1:], 1)
+    return int(round(float(text.rstrip("km")) * scale))
+
+
 def sphere_grid_scene(triangles: int = 1_000_000, grid: int = 10, size: int = 1024, lights: int = 1,
                       shadows: bool = True) -> dict:
     """The OpenGL peer's scene (../shared/peers/gl_bench.py, as its export_lumen.py writes it):
@@ -145,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         from .peer import run_peer
         return run_peer(args)
 
-    tris = int(float(args.triangles.lower().rstrip("km")) * {"k": 1e3, "m": 1e6}.get(args.triangles[-1].lower(), 1))
+    tris = parse_count(args.triangles)
     if args.scene_file:
         scene = lumen_cpp.load_scene(args.scene_file)
     else:
@@ -246,9 +253,7 @@ def measure(triangles: int, size: int, threads: list[int], repeats: int) -> dict
 
 
 def parse_list(text: str, option: str) -> list[int]:
-    """A comma list of positive counts ("10k,1M" or "256,512") through peer.parse_count."""
-    from .peer import parse_count
-
+    """A comma list of positive counts ("10k,1M" or "256,512"), each through parse_count."""
     try:
         values = [parse_count(item) for item in text.split(",")]
     except ValueError:

@@ -52,15 +52,9 @@ def median_frame_ms(frame, frames: int, warmup: int) -> float:
     return statistics.median(times)
 
 
-def parse_count(text: str) -> int:
-    text = text.strip().lower()
-    scale = {"k": 1e3, "m": 1e6}.get(text[-1:], 1)
-    return int(round(float(text.rstrip("km")) * scale))
-
-
 def run_peer(args: argparse.Namespace) -> int:
     import lumen_cpp
-    from .bench import sphere_grid_scene
+    from .bench import parse_count, sphere_grid_scene
 
     peer, reason = load_peer(args.peer_dir, args.size)
     if peer is None:
