@@ -69,6 +69,7 @@ add_library(lumen_core STATIC
   cpp/lumen/shadow_rays.cpp
   cpp/lumen/spectral/sampling.cpp
   cpp/lumen/spectral/tables.cpp
+  cpp/lumen/surface_reconstruction.cpp
   cpp/lumen/texture.cpp
   cpp/lumen/transform.cpp
   cpp/lumen/vertex_stage.cpp

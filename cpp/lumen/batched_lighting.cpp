@@ -25,26 +25,65 @@ bool batchable(const ViewLight& light) {
 
 void SampleBatch::reset(size_t capacity) {
   count_ = 0;
-  if (owner.size() >= capacity) return;
-  owner.resize(capacity);
+  if (sample.size() >= capacity) return;
+  for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
-  for (auto* v : {&px, &py, &pz, &nx, &ny, &nz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b, &ks_r, &ks_g, &ks_b, &n, &Lx, &Ly,
-                  &Lz, &distance, &out_r, &out_g, &out_b, &E_r, &E_g, &E_b, &NoL, &lobe})
+  for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
+                  &ks_r, &ks_g, &ks_b, &n, &Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &E_r, &E_g, &E_b, &NoL,
+                  &lobe})
     v->resize(capacity);
   base.resize(capacity);
   power.resize(capacity);
 }
 
-void SampleBatch::push(uint32_t o, vec3 p, vec3 N, vec3 V, rgb kd, rgb ks, float exponent) {
-  const size_t i = count_++;
-  owner[i] = o;
-  px[i] = p.x, py[i] = p.y, pz[i] = p.z;
-  nx[i] = N.x, ny[i] = N.y, nz[i] = N.z;
-  vx[i] = V.x, vy[i] = V.y, vz[i] = V.z;
-  kd_r[i] = kd.x, kd_g[i] = kd.y, kd_b[i] = kd.z;
-  ks_r[i] = ks.x, ks_g[i] = ks.y, ks_b[i] = ks.z;
+size_t SampleBatch::extend(size_t count) {
+  const size_t first = count_;
+  count_ += count;
+  return first;
+}
+
+void SampleBatch::push(const SurfaceSample& s, float exponent) {
+  const size_t i = extend(1);
+  sample[i] = s.sample, triangle[i] = s.triangle, material[i] = s.material;
+  bx[i] = s.b.x, by[i] = s.b.y, bz[i] = s.b.z;
+  px[i] = s.p.x, py[i] = s.p.y, pz[i] = s.p.z;
+  nx[i] = s.n.x, ny[i] = s.n.y, nz[i] = s.n.z;
+  gx[i] = s.ng.x, gy[i] = s.ng.y, gz[i] = s.ng.z;
+  vx[i] = s.V.x, vy[i] = s.V.y, vz[i] = s.V.z;
+  kd_r[i] = s.kd.x, kd_g[i] = s.kd.y, kd_b[i] = s.kd.z;
+  ks_r[i] = s.ks.x, ks_g[i] = s.ks.y, ks_b[i] = s.ks.z;
   n[i] = exponent;
   integer_n[i] = integer_exponent(exponent);
+}
+
+void SampleBatch::keep_only(const uint32_t* keep) {
+  size_t out = 0;
+  for (size_t i = 0; i < count_; ++i) {
+    if (!keep[i]) continue;
+    for (auto* v : {&sample, &triangle, &material}) (*v)[out] = (*v)[i];
+    for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
+                    &ks_r, &ks_g, &ks_b, &n})
+      (*v)[out] = (*v)[i];
+    integer_n[out] = integer_n[i];
+    ++out;
+  }
+  count_ = out;
+}
+
+SurfaceSample SampleBatch::surface(size_t i) const {
+  SurfaceSample s;
+  s.sample = sample[i], s.triangle = triangle[i], s.material = material[i];
+  s.b = vec3(bx[i], by[i], bz[i]);
+  s.p = vec3(px[i], py[i], pz[i]);
+  s.n = vec3(nx[i], ny[i], nz[i]);
+  s.ng = vec3(gx[i], gy[i], gz[i]);
+  s.V = vec3(vx[i], vy[i], vz[i]);
+  s.t = vec3(0.0f);
+  s.kd = rgb(kd_r[i], kd_g[i], kd_b[i]);
+  s.ks = rgb(ks_r[i], ks_g[i], ks_b[i]);
+  s.black = false;
+  s.batched = true;
+  return s;
 }
 
 // glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.

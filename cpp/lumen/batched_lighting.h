@@ -10,6 +10,7 @@
 
 #include "light.h"
 #include "material.h"
+#include "surface_sample.h"
 
 namespace lumen {
 
@@ -22,12 +23,14 @@ float specular_exponent(const Material& m);
 // Whether a light can light a batch (point and directional lights).
 bool batchable(const ViewLight& light);
 
-// Samples of one model, in structure-of-arrays form. The arrays only grow: a batch is reused
-// from tile to tile without allocating.
+// Surface samples of one model, in structure-of-arrays form: the fields of SurfaceSample
+// (without the tangent, which these models do not use) and the material's exponent. The arrays
+// only grow: a batch is reused from tile to tile without allocating.
 struct SampleBatch {
   BatchModel model = BatchModel::lambert;
-  std::vector<uint32_t> owner;  // the caller's index of each sample
-  std::vector<float> px, py, pz, nx, ny, nz, vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n;
+  std::vector<uint32_t> sample, triangle, material;
+  std::vector<float> bx, by, bz, px, py, pz, nx, ny, nz, gx, gy, gz, vx, vy, vz;
+  std::vector<float> kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n;
   std::vector<int32_t> integer_n;  // power.h's integer_exponent(n)
   // The last light_batch: what the light gives each sample (L, distance, as in LightSample)
   // and f·max(0, N·L)·E⊥, the unshadowed radiance it reflects (0 where the light is behind).
@@ -36,7 +39,12 @@ struct SampleBatch {
   size_t size() const { return count_; }
   // Room for up to `capacity` samples; empties the batch.
   void reset(size_t capacity);
-  void push(uint32_t owner, vec3 p, vec3 n, vec3 V, rgb kd, rgb ks, float exponent);
+  void push(const SurfaceSample& s, float exponent);
+  // Appends `count` samples that the caller fills in place; returns the first one's index.
+  size_t extend(size_t count);
+  // Keeps the samples whose keep[i] is set, in order.
+  void keep_only(const uint32_t* keep);
+  SurfaceSample surface(size_t i) const;
 
  private:
   friend void light_batch(SampleBatch& b, const ViewLight& light);

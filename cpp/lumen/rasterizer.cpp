@@ -144,16 +144,11 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
       }
 
   setup.for_each_in_tile(tile, [&](uint32_t id, const RasterTriangle& t) {
-    // Edge k is the one opposite vertex k: its value is vertex k's (unnormalised) barycentric,
-    //   e_k(p) = (x_j - x_i)(p.y - y_i) - (y_j - y_i)(p.x - x_i) = a_k·p.x + b_k·p.y + c_k,
-    // with integer coefficients below 2^48: exact in double, as in 64-bit integers, and SIMD.
-    const int i1[3] = {1, 2, 0}, i2[3] = {2, 0, 1};
+    // Edge k, opposite vertex k, gives vertex k's (unnormalised) barycentric (rasterizer.h).
     double a[3], b[3], c[3], bias[3];
+    edge_coefficients(t, a, b, c);
     for (int k = 0; k < 3; ++k) {
-      const int i = i1[k], j = i2[k];
-      a[k] = -double(t.y[j] - t.y[i]);
-      b[k] = double(t.x[j] - t.x[i]);
-      c[k] = double(int64_t(t.y[j] - t.y[i]) * t.x[i] - int64_t(t.x[j] - t.x[i]) * t.y[i]);
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
       bias[k] = double(fill_bias(t.x[i], t.y[i], t.x[j], t.y[j]));
     }
     const double inv_area = 1.0 / double(edge_function(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]));

@@ -112,6 +112,17 @@ inline dvec3 edge_functions(const RasterTriangle& t, ivec2 p) {
                double(edge_function(t.x[2], t.y[2], t.x[0], t.y[0], p.x, p.y)),
                double(edge_function(t.x[0], t.y[0], t.x[1], t.y[1], p.x, p.y)));
 }
+// The same as a·x + b·y + c for edge k (the one opposite vertex k), with integer coefficients
+// below 2^48, so exact in double as in 64-bit integers, and SIMD-friendly:
+//   e_k(p) = (x_j - x_i)(p.y - y_i) - (y_j - y_i)(p.x - x_i),  i = k + 1, j = k + 2 (mod 3).
+inline void edge_coefficients(const RasterTriangle& t, double a[3], double b[3], double c[3]) {
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    a[k] = -double(t.y[j] - t.y[i]);
+    b[k] = double(t.x[j] - t.x[i]);
+    c[k] = double(int64_t(t.y[j] - t.y[i]) * t.x[i] - int64_t(t.x[j] - t.x[i]) * t.y[i]);
+  }
+}
 // Screen-space barycentric coordinates of fixed-point point p in triangle t (they sum to 1).
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p);
 

@@ -9,20 +9,9 @@
 #include "lights/polygon_irradiance.h"
 #include "ray_offset.h"
 #include "sample_pattern.h"
+#include "surface_reconstruction.h"
 
 namespace lumen {
-
-struct SurfaceSample {
-  uint32_t sample;     // index into the tile's visibility buffer
-  uint32_t triangle;   // index into ViewGeometry::triangles
-  uint32_t material;
-  vec3 b;              // perspective-correct barycentrics in that triangle
-  vec3 p, n, ng, V;    // view-space position, shading normal, geometric normal, toward eye
-  vec3 t;              // interpolated tangent (anisotropic materials only), not yet orthogonal
-  rgb kd, ks;          // the material's colours here (textures looked up)
-  bool black;          // the back of a one-sided surface
-  bool batched;        // lit by the batchable lights in a SampleBatch (batched_lighting.h)
-};
 
 // A ray owner with this bit set is an index into ShadingScratch::gouraud, not a sample.
 static constexpr uint32_t kGouraudRay = 0x80000000u;
@@ -59,17 +48,6 @@ rgb reflected(const FrameShading& f, uint32_t mi, const Directions& d, rgb E_per
   if (!(l.cosine > 0.0f)) return rgb(0.0f);
   if (!sm.kd.empty()) return sm.brdf(m, l, E_perp, f.spectral, kd, ks) * l.cosine;
   return m.brdf(l, kd ? *kd : m.kd, ks ? *ks : m.ks) * E_perp * l.cosine;
-}
-
-// The material's colours at a point: its textures at uv, for a footprint of `footprint` in UV
-// units (the mip level follows from it and the texture's size).
-static void material_colours(const Material& m, vec2 uv, float footprint, rgb& kd, rgb& ks) {
-  kd = m.kd_texture ? m.kd_texture->sample(uv, footprint * float(std::max(m.kd_texture->levels[0].width,
-                                                                           m.kd_texture->levels[0].height)))
-                    : m.kd;
-  ks = m.ks_texture ? m.ks_texture->sample(uv, footprint * float(std::max(m.ks_texture->levels[0].width,
-                                                                           m.ks_texture->levels[0].height)))
-                    : m.ks;
 }
 
 // The directions a model sees; the tangent frame only for the models that use one: the
@@ -120,100 +98,6 @@ void compute_vertex_lighting(FrameShading& f, int threads) {
       }
     }
   });
-}
-
-// Perspective-correct barycentrics in the original triangle of raster triangle `id` at the
-// fixed-point screen position p (p may lie outside it: the plane's affine extension).
-static vec3 surface_barycentrics(const FrameShading& f, uint32_t id, ivec2 p) {
-  const RasterTriangle& rt = f.raster->triangle(id);
-  // Screen-space barycentrics → perspective-correct ones: weight by 1/w and renormalise.
-  // (The edge functions' common factor, the triangle's area, cancels in the normalisation.)
-  dvec3 e = edge_functions(rt, p);
-  dvec3 bw(e.x * rt.inv_w[0], e.y * rt.inv_w[1], e.z * rt.inv_w[2]);
-  vec3 b(bw * (1.0 / (bw.x + bw.y + bw.z)));
-  if (rt.clipped != kNoTriangle) {
-    const PieceBarycentrics& pb = f.raster->piece(rt, id);
-    b = b.x * pb.b[0] + b.y * pb.b[1] + b.z * pb.b[2];
-  }
-  return b;
-}
-
-// What every sample of one triangle shares: read once for a run of samples on the same triangle
-// (on large triangles, most of a tile).
-struct FaceData {
-  uint32_t id = kNoTriangle;  // raster triangle id
-  uint32_t triangle, object, material;
-  uvec3 t;
-  vec3 p0, p1, p2, n0, n1, n2;
-  vec3 ng;  // unit geometric normal, if the triangle's view-space area is not 0
-  bool has_normal, two_sided, flat, textured;
-  bool batched;  // shaded at the sample with a model of batched_lighting.h
-};
-
-static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
-  const ViewGeometry& g = *f.geometry;
-  const RasterTriangle& rt = f.raster->triangle(id);
-  face.id = id;
-  face.triangle = rt.triangle;
-  face.object = g.triangle_object[rt.triangle];
-  face.material = f.object_material[face.object];
-  face.t = g.triangles[rt.triangle];
-  face.p0 = g.position[face.t.x], face.p1 = g.position[face.t.y], face.p2 = g.position[face.t.z];
-  face.n0 = g.normal[face.t.x], face.n1 = g.normal[face.t.y], face.n2 = g.normal[face.t.z];
-  const vec3 cross = glm::cross(face.p1 - face.p0, face.p2 - face.p0);
-  const float area2 = glm::length(cross);
-  face.has_normal = area2 > 0.0f && std::isfinite(area2);
-  face.ng = cross * (1.0f / area2);
-  face.two_sided = f.scene->objects[face.object].two_sided;
-  face.flat = f.object_shading[face.object] == ShadingMode::flat;
-  face.batched = f.object_shading[face.object] == ShadingMode::phong && f.material_batch[face.material].has_value();
-  face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
-}
-
-// Reconstructs the surface at one visible sample from the visibility buffer.
-static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32_t s, FaceData& face,
-                        SurfaceSample& out) {
-  const ViewGeometry& g = *f.geometry;
-  const uint32_t id = vis.id[s];
-  if (id != face.id) load_face(f, id, face);
-  const vec3 b = surface_barycentrics(f, id, vis.position[s]);
-  out.sample = s;
-  out.triangle = face.triangle;
-  out.material = face.material;
-  out.b = b;
-  const uvec3 t = face.t;
-  out.p = b.x * face.p0 + b.y * face.p1 + b.z * face.p2;
-  out.V = glm::normalize(-out.p);
-  // A sliver whose view-space area rounds to 0 still covered a sample: face the eye.
-  out.ng = face.has_normal ? face.ng : out.V;
-  const bool front = glm::dot(out.ng, out.V) >= 0.0f;
-  out.black = !front && !face.two_sided;
-  out.batched = face.batched && !out.black;
-  vec3 n = b.x * face.n0 + b.y * face.n1 + b.z * face.n2;
-  float len = glm::length(n);
-  out.n = (len > 1e-12f && !face.flat) ? n * (1.0f / len) : out.ng;
-  out.t = g.tangent.empty() ? vec3(0.0f)
-                            : b.x * g.tangent[t.x] + b.y * g.tangent[t.y] + b.z * g.tangent[t.z];
-  const Material& m = f.scene->materials[out.material];
-  if (face.textured) {  // without UVs: the textures' mean colours
-    // UVs one pixel right and one down, on the same plane: the sample's footprint in UV, for
-    // the mip level; with spp samples a sample covers 1/spp of the pixel.
-    auto uv_at = [&](vec3 bb) { return bb.x * g.uv[t.x] + bb.y * g.uv[t.y] + bb.z * g.uv[t.z]; };
-    const ivec2 pos = vis.position[s];
-    vec2 uv = uv_at(b);
-    vec2 dx = uv_at(surface_barycentrics(f, id, pos + ivec2(kSubpixelScale, 0))) - uv;
-    vec2 dy = uv_at(surface_barycentrics(f, id, pos + ivec2(0, kSubpixelScale))) - uv;
-    float footprint = std::max(glm::length(dx), glm::length(dy)) / std::sqrt(float(vis.spp));
-    material_colours(m, uv, footprint, out.kd, out.ks);
-  } else {
-    out.kd = m.kd;
-    out.ks = m.ks;
-  }
-  // Seen from behind a two-sided surface: shade it with its normal flipped. The winding decides
-  // front and back; the shading normal then follows the side the eye sees, so that a mesh whose
-  // normals disagree with its winding is still lit on the visible side.
-  if (!front) out.ng = -out.ng;
-  if (glm::dot(out.n, out.ng) < 0.0f) out.n = -out.n;
 }
 
 // The interpolated per-vertex lighting of light l (Gouraud).
@@ -313,46 +197,30 @@ static size_t trace_batch(const FrameShading& f, ShadingScratch& sc) {
   return n;
 }
 
+// Emission and ambient light: Le + Ia·ka (in RGB, or summed over the wavelengths).
+static rgb emission_and_ambient(const FrameShading& f, uint32_t mi, rgb kd) {
+  const Material& m = f.scene->materials[mi];
+  const SpectralMaterial& sm = f.spectral_material[mi];
+  const rgb ka = m.ka_follows_kd ? kd : m.ka;
+  return m.emission + (sm.ka.empty() || m.textured() ? f.scene->ambient * ka : sm.ambient(f.scene->ambient, f.spectral));
+}
+
 size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc,
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
   const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
-  if (sc.surfaces.size() < max_samples) sc.surfaces.resize(max_samples);
-  size_t count = 0;  // the visible samples, sc.surfaces[0, count)
+  // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
+  size_t count = 0;
+  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count);
   sc.radiance.assign(max_samples, rgb(0.0f));
-  FaceData face;
-  // Visit the tile in 4x4-pixel blocks so that the shadow rays of a packet are coherent.
-  for (int by = 0; by < h; by += 4)
-    for (int bx = 0; bx < w; bx += 4)
-      for (int y = by; y < std::min(h, by + 4); ++y)
-        for (int x = bx; x < std::min(w, bx + 4); ++x)
-          for (int s = 0; s < spp; ++s) {
-            uint32_t k = uint32_t((size_t(y) * w + x) * spp + s);
-            if (vis.id[k] != kNoTriangle) reconstruct(f, vis, k, face, sc.surfaces[count++]);
-          }
-
   for (size_t si = 0; si < count; ++si) {
     const SurfaceSample& s = sc.surfaces[si];
-    if (s.black) continue;
-    const Material& m = scene.materials[s.material];
-    const SpectralMaterial& sm = f.spectral_material[s.material];
-    const rgb ka = m.ka_follows_kd ? s.kd : m.ka;
-    sc.radiance[s.sample] = m.emission + (sm.ka.empty() || m.textured() ? scene.ambient * ka : sm.ambient(scene.ambient, f.spectral));
+    if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);
   }
-
-  // The samples that point and directional lights light in batches: shaded at the sample, with
-  // a model of batched_lighting.h.
-  for (size_t m = 0; m < std::size(sc.batches); ++m) {
-    sc.batches[m].model = BatchModel(m);
-    sc.batches[m].reset(count);
-  }
-  for (size_t si = 0; si < count; ++si) {
-    const SurfaceSample& s = sc.surfaces[si];
-    if (!s.batched) continue;
-    sc.batches[size_t(*f.material_batch[s.material])].push(uint32_t(si), s.p, s.n, s.V, s.kd, s.ks,
-                                                           f.material_exponent[s.material]);
-  }
+  for (const SampleBatch& b : sc.batches)
+    for (size_t i = 0; i < b.size(); ++i)
+      sc.radiance[b.sample[i]] = emission_and_ambient(f, b.material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
 
   size_t rays_traced = 0;
   for (size_t l = 0; l < f.lights.size(); ++l) {
@@ -365,30 +233,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     sc.ray_owner.clear();
     sc.ray_contribution.clear();
     sc.gouraud.clear();
-    if (batched) {
-      const LightPoint x = light.point();
-      for (SampleBatch& b : sc.batches) {
-        if (b.size() == 0) continue;
-        light_batch(b, light);
-        for (size_t i = 0; i < b.size(); ++i) {
-          const rgb c(b.out_r[i], b.out_g[i], b.out_b[i]);
-          if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
-          const SurfaceSample& s = sc.surfaces[b.owner[i]];
-          if (!shadowed) {
-            sc.radiance[s.sample] += c;
-            continue;
-          }
-          const LightSample ls{vec3(b.Lx[i], b.Ly[i], b.Lz[i]), b.distance[i], rgb(0.0f)};
-          sc.rays.push_back(shadow_ray(f, s, l, x, ls, ShadingMode::phong));
-          sc.ray_owner.push_back(s.sample);
-          sc.ray_contribution.push_back(c);
-          if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
-        }
-      }
-    }
-    for (size_t si = 0; si < count; ++si) {
-      const SurfaceSample& s = sc.surfaces[si];
-      if (s.black || (batched && s.batched)) continue;
+    // Light l at one sample, one sample at a time: every light and model, every shading mode.
+    auto light_sample = [&](const SurfaceSample& s) {
       const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
       const ivec2 pos = vis.position[s.sample];
       const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
@@ -396,10 +242,10 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         // The vertices' lighting, scaled by the fraction of the light seen from this sample:
         // its samples weighted by the irradiance each gives (one sample: 0 or 1).
         rgb c = gouraud_contribution(f, s, l);
-        if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
+        if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) return;
         if (!shadowed) {
           sc.radiance[s.sample] += c;
-          continue;
+          return;
         }
         GouraudShare share{s.sample, c, 0.0f, 0.0f};
         for (int k = 0; k < samples; ++k) {
@@ -414,7 +260,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
           sc.ray_contribution.push_back(rgb(w, 0.0f, 0.0f));
         }
         if (share.total > 0.0f) sc.gouraud.push_back(share);
-        continue;
+        return;
       }
       Lobe lobe = Lobe::all;
       if (exact) {  // diffuse in closed form, unoccluded; the specular lobe still sampled
@@ -436,16 +282,41 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       }
       // Memory stays bounded whatever spp x samples: trace what has gathered so far.
       if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
+    };
+    for (SampleBatch& b : sc.batches) {
+      if (b.size() == 0) continue;
+      if (!batched) {  // a light that batches cannot take: their samples one by one
+        for (size_t i = 0; i < b.size(); ++i) light_sample(b.surface(i));
+        continue;
+      }
+      light_batch(b, light);
+      const LightPoint x = light.point();
+      for (size_t i = 0; i < b.size(); ++i) {
+        const rgb c(b.out_r[i], b.out_g[i], b.out_b[i]);
+        if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
+        if (!shadowed) {
+          sc.radiance[b.sample[i]] += c;
+          continue;
+        }
+        const LightSample ls{vec3(b.Lx[i], b.Ly[i], b.Lz[i]), b.distance[i], rgb(0.0f)};
+        sc.rays.push_back(shadow_ray(f, b.surface(i), l, x, ls, ShadingMode::phong));
+        sc.ray_owner.push_back(b.sample[i]);
+        sc.ray_contribution.push_back(c);
+        if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
+      }
     }
+    for (size_t si = 0; si < count; ++si)
+      if (!sc.surfaces[si].black) light_sample(sc.surfaces[si]);
     rays_traced += trace_batch(f, sc);
     for (const GouraudShare& g : sc.gouraud) sc.radiance[g.sample] += g.lighting * (g.visible / g.total);
   }
 
-  if (scene.fog.mode != Fog::Mode::none)
-    for (size_t si = 0; si < count; ++si) {
-      const SurfaceSample& s = sc.surfaces[si];
-      sc.radiance[s.sample] = scene.fog.apply(sc.radiance[s.sample], glm::length(s.p));
-    }
+  if (scene.fog.mode != Fog::Mode::none) {
+    auto fog = [&](uint32_t sample, vec3 p) { sc.radiance[sample] = scene.fog.apply(sc.radiance[sample], glm::length(p)); };
+    for (size_t si = 0; si < count; ++si) fog(sc.surfaces[si].sample, sc.surfaces[si].p);
+    for (const SampleBatch& b : sc.batches)
+      for (size_t i = 0; i < b.size(); ++i) fog(b.sample[i], vec3(b.px[i], b.py[i], b.pz[i]));
+  }
 
   // Resolve: the box filter, the mean of the pixel's samples.
   const float inv_spp = 1.0f / float(spp);

@@ -14,6 +14,7 @@
 #include "rasterizer.h"
 #include "scene.h"
 #include "shadow_rays.h"
+#include "surface_reconstruction.h"
 #include "vertex_stage.h"
 
 namespace lumen {
@@ -52,7 +53,6 @@ enum class Lobe { all, diffuse, specular };
 rgb reflected(const FrameShading& f, uint32_t m, const Directions& d, rgb E_perp, Lobe lobe = Lobe::all,
               const rgb* kd = nullptr, const rgb* ks = nullptr);
 
-struct SurfaceSample;  // shading.cpp
 // A Gouraud-shaded sample's lighting from one light, and the weights of that light's samples
 // that were seen / all of them.
 struct GouraudShare {
@@ -68,6 +68,7 @@ struct ShadingScratch {
   std::vector<rgb> ray_contribution;
   std::vector<uint8_t> visible;
   std::vector<rgb> radiance;
+  ReconstructionScratch reconstruction;
   SampleBatch batches[3];  // one per BatchModel
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
   ShadingScratch();

@@ -56,6 +56,13 @@ struct Sample {
   std::string tag;  // which case it is, for the failure messages
 };
 
+// A surface sample with what the batched models read (the rest is carried through).
+SurfaceSample surface_at(uint32_t sample, vec3 p, vec3 n, vec3 V, rgb kd, rgb ks) {
+  SurfaceSample s{};
+  s.sample = sample, s.p = p, s.n = n, s.ng = n, s.V = V, s.kd = kd, s.ks = ks;
+  return s;
+}
+
 struct NamedMaterial {
   std::string name;
   Material m;
@@ -282,7 +289,7 @@ void check_batch(const NamedMaterial& nm, const std::vector<NamedLight>& lights,
     b.model = *model;
     b.reset(ss.size());
     for (size_t i = 0; i < ss.size(); ++i)
-      b.push(uint32_t(i), ss[i].p, ss[i].n, ss[i].V, ss[i].kd, ss[i].ks, exponents ? (*exponents)[i] : nm.exponent);
+      b.push(surface_at(uint32_t(i), ss[i].p, ss[i].n, ss[i].V, ss[i].kd, ss[i].ks), exponents ? (*exponents)[i] : nm.exponent);
     ASSERT_EQ(b.size(), ss.size());
     light_batch(b, nl.light);
 
@@ -290,7 +297,7 @@ void check_batch(const NamedMaterial& nm, const std::vector<NamedLight>& lights,
     Mismatches radiance, geometry;
     int lit = 0, highlight = 0;
     for (size_t i = 0; i < ss.size(); ++i) {
-      ASSERT_EQ(b.owner[i], uint32_t(i));
+      ASSERT_EQ(b.sample[i], uint32_t(i));
       LightSample ls;
       const Material& m = per_sample_material ? (*per_sample_material)[i] : nm.m;
       const rgb ref = scalar_reference(m, nl.light, ss[i], ls);
@@ -374,7 +381,7 @@ TEST(BatchedLighting, ReusedBatchMatchesAFreshOne) {
   SampleBatch reused;
   reused.model = BatchModel::blinn_phong;
   reused.reset(2000);
-  for (int i = 0; i < 2000; ++i) reused.push(0, vec3(1, 2, -3), vec3(0, 0, 1), vec3(0, 0, 1), rgb(1), rgb(1), 1e6f);
+  for (int i = 0; i < 2000; ++i) reused.push(surface_at(0, vec3(1, 2, -3), vec3(0, 0, 1), vec3(0, 0, 1), rgb(1), rgb(1)), 1e6f);
   light_batch(reused, lights[0].light);
   reused.reset(samples[1].size());
   SampleBatch fresh;
@@ -382,8 +389,8 @@ TEST(BatchedLighting, ReusedBatchMatchesAFreshOne) {
   fresh.reset(samples[1].size());
   for (size_t i = 0; i < samples[1].size(); ++i) {
     const Sample& s = samples[1][i];
-    reused.push(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks, 64.0f);
-    fresh.push(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks, 64.0f);
+    reused.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f);
+    fresh.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f);
   }
   ASSERT_EQ(reused.size(), samples[1].size());
   light_batch(reused, lights[1].light);
@@ -404,10 +411,10 @@ TEST(BatchedLighting, EdgeCasesHaveTheExpectedValues) {
   SampleBatch b;
   b.model = BatchModel::lambert;
   b.reset(4);
-  b.push(0, kLightPosition, vec3(0, 0, 1), glm::normalize(-kLightPosition), rgb(1), rgb(0), 0.0f);  // d = 0
-  b.push(1, kLightPosition - vec3(0, 2, 0), vec3(1, 0, 0), vec3(0, 0, 1), rgb(1), rgb(0), 0.0f);     // N·L = 0
-  b.push(2, kLightPosition - vec3(0, 2, 0), vec3(0, -1, 0), vec3(0, 0, 1), rgb(1), rgb(0), 0.0f);    // N·L = -1
-  b.push(3, kLightPosition - vec3(0, 2, 0), vec3(0, 1, 0), vec3(0, 0, 1), rgb(1), rgb(0), 0.0f);     // N·L = 1
+  b.push(surface_at(0, kLightPosition, vec3(0, 0, 1), glm::normalize(-kLightPosition), rgb(1), rgb(0)), 0.0f);  // d = 0
+  b.push(surface_at(1, kLightPosition - vec3(0, 2, 0), vec3(1, 0, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);     // N·L = 0
+  b.push(surface_at(2, kLightPosition - vec3(0, 2, 0), vec3(0, -1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);    // N·L = -1
+  b.push(surface_at(3, kLightPosition - vec3(0, 2, 0), vec3(0, 1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);     // N·L = 1
   light_batch(b, light);
   // At the light: L = +z, distance 0, E⊥ = I / (1e-6)², Lambert's kd/π times N·L = 1.
   EXPECT_EQ(b.Lx[0], 0.0f);
@@ -428,7 +435,7 @@ TEST(BatchedLighting, EdgeCasesHaveTheExpectedValues) {
     bb.model = BatchModel::blinn_phong;
     bb.reset(1);
     const vec3 p = kLightPosition - vec3(0, 2, 0);
-    bb.push(0, p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1), n);
+    bb.push(surface_at(0, p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1)), n);
     light_batch(bb, light);
     LightSample ls;
     const rgb ref = scalar_reference(m, light, Sample{p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1), ""}, ls);

@@ -1,0 +1,294 @@
+#include "surface_reconstruction.h"
+
+#include <cmath>
+
+#include "shading.h"
+
+namespace lumen {
+
+void material_colours(const Material& m, vec2 uv, float footprint, rgb& kd, rgb& ks) {
+  kd = m.kd_texture ? m.kd_texture->sample(uv, footprint * float(std::max(m.kd_texture->levels[0].width,
+                                                                           m.kd_texture->levels[0].height)))
+                    : m.kd;
+  ks = m.ks_texture ? m.ks_texture->sample(uv, footprint * float(std::max(m.ks_texture->levels[0].width,
+                                                                           m.ks_texture->levels[0].height)))
+                    : m.ks;
+}
+
+// Perspective-correct barycentrics in the original triangle of raster triangle `id` at the
+// fixed-point screen position p (p may lie outside it: the plane's affine extension).
+static vec3 surface_barycentrics(const FrameShading& f, uint32_t id, ivec2 p) {
+  const RasterTriangle& rt = f.raster->triangle(id);
+  // Screen-space barycentrics → perspective-correct ones: weight by 1/w and renormalise.
+  // (The edge functions' common factor, the triangle's area, cancels in the normalisation.)
+  dvec3 e = edge_functions(rt, p);
+  dvec3 bw(e.x * rt.inv_w[0], e.y * rt.inv_w[1], e.z * rt.inv_w[2]);
+  vec3 b(bw * (1.0 / (bw.x + bw.y + bw.z)));
+  if (rt.clipped != kNoTriangle) {
+    const PieceBarycentrics& pb = f.raster->piece(rt, id);
+    b = b.x * pb.b[0] + b.y * pb.b[1] + b.z * pb.b[2];
+  }
+  return b;
+}
+
+// What every sample of one triangle shares: read once for a run of samples on the same triangle
+// (on large triangles, most of a tile).
+struct FaceData {
+  uint32_t id = kNoTriangle;  // raster triangle id
+  uint32_t triangle, object, material;
+  uvec3 t;
+  vec3 p0, p1, p2, n0, n1, n2;
+  vec3 ng;  // unit geometric normal, if the triangle's view-space area is not 0
+  bool has_normal, two_sided, flat, textured;
+  bool batched;   // shaded at the sample with a model of batched_lighting.h
+  int32_t simd = -1;  // its FaceRecord, if its samples take the SIMD path
+};
+
+static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
+  const ViewGeometry& g = *f.geometry;
+  const RasterTriangle& rt = f.raster->triangle(id);
+  face.id = id;
+  face.triangle = rt.triangle;
+  face.object = g.triangle_object[rt.triangle];
+  face.material = f.object_material[face.object];
+  face.t = g.triangles[rt.triangle];
+  face.p0 = g.position[face.t.x], face.p1 = g.position[face.t.y], face.p2 = g.position[face.t.z];
+  face.n0 = g.normal[face.t.x], face.n1 = g.normal[face.t.y], face.n2 = g.normal[face.t.z];
+  const vec3 cross = glm::cross(face.p1 - face.p0, face.p2 - face.p0);
+  const float area2 = glm::length(cross);
+  face.has_normal = area2 > 0.0f && std::isfinite(area2);
+  face.ng = cross * (1.0f / area2);
+  face.two_sided = f.scene->objects[face.object].two_sided;
+  face.flat = f.object_shading[face.object] == ShadingMode::flat;
+  face.batched = f.object_shading[face.object] == ShadingMode::phong && f.material_batch[face.material].has_value();
+  face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
+  face.simd = -1;
+}
+
+// The face's record for the SIMD path.
+static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
+  const Material& m = f.scene->materials[face.material];
+  const RasterTriangle& rt = f.raster->triangle(face.id);
+  FaceRecord r;
+  edge_coefficients(rt, r.a, r.b, r.c);
+  const vec3 p[3] = {face.p0, face.p1, face.p2}, n[3] = {face.n0, face.n1, face.n2};
+  for (int k = 0; k < 3; ++k) {
+    r.inv_w[k] = rt.inv_w[k];
+    for (int c = 0; c < 3; ++c) r.p[3 * k + c] = p[k][c], r.n[3 * k + c] = n[k][c];
+    r.ng[k] = face.ng[k], r.kd[k] = m.kd[k], r.ks[k] = m.ks[k];
+  }
+  r.clipped = rt.clipped != kNoTriangle;
+  for (int k = 0; k < 9; ++k) r.piece[k] = r.clipped ? f.raster->piece(rt, face.id).b[k / 3][k % 3] : 0.0f;
+  r.model = int32_t(*f.material_batch[face.material]);
+  r.exponent = f.material_exponent[face.material];
+  r.integer_n = integer_exponent(r.exponent);
+  r.two_sided = face.two_sided;
+  r.triangle = face.triangle;
+  r.material = face.material;
+  return r;
+}
+
+// The surface at visible sample s of `face` (loaded for vis.id[s]), one sample at a time.
+static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32_t s, const FaceData& face,
+                        SurfaceSample& out) {
+  const ViewGeometry& g = *f.geometry;
+  const vec3 b = surface_barycentrics(f, face.id, vis.position[s]);
+  out.sample = s;
+  out.triangle = face.triangle;
+  out.material = face.material;
+  out.b = b;
+  const uvec3 t = face.t;
+  out.p = b.x * face.p0 + b.y * face.p1 + b.z * face.p2;
+  out.V = glm::normalize(-out.p);
+  // A sliver whose view-space area rounds to 0 still covered a sample: face the eye.
+  out.ng = face.has_normal ? face.ng : out.V;
+  const bool front = glm::dot(out.ng, out.V) >= 0.0f;
+  out.black = !front && !face.two_sided;
+  out.batched = face.batched && !out.black;
+  vec3 n = b.x * face.n0 + b.y * face.n1 + b.z * face.n2;
+  float len = glm::length(n);
+  out.n = (len > 1e-12f && !face.flat) ? n * (1.0f / len) : out.ng;
+  out.t = g.tangent.empty() ? vec3(0.0f)
+                            : b.x * g.tangent[t.x] + b.y * g.tangent[t.y] + b.z * g.tangent[t.z];
+  const Material& m = f.scene->materials[out.material];
+  if (face.textured) {  // without UVs: the textures' mean colours
+    // UVs one pixel right and one down, on the same plane: the sample's footprint in UV, for
+    // the mip level; with spp samples a sample covers 1/spp of the pixel.
+    auto uv_at = [&](vec3 bb) { return bb.x * g.uv[t.x] + bb.y * g.uv[t.y] + bb.z * g.uv[t.z]; };
+    const ivec2 pos = vis.position[s];
+    vec2 uv = uv_at(b);
+    vec2 dx = uv_at(surface_barycentrics(f, face.id, pos + ivec2(kSubpixelScale, 0))) - uv;
+    vec2 dy = uv_at(surface_barycentrics(f, face.id, pos + ivec2(0, kSubpixelScale))) - uv;
+    float footprint = std::max(glm::length(dx), glm::length(dy)) / std::sqrt(float(vis.spp));
+    material_colours(m, uv, footprint, out.kd, out.ks);
+  } else {
+    out.kd = m.kd;
+    out.ks = m.ks;
+  }
+  // Seen from behind a two-sided surface: shade it with its normal flipped. The winding decides
+  // front and back; the shading normal then follows the side the eye sees, so that a mesh whose
+  // normals disagree with its winding is still lit on the visible side.
+  if (!front) out.ng = -out.ng;
+  if (glm::dot(out.n, out.ng) < 0.0f) out.n = -out.n;
+}
+
+// reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
+// geometric normal: not a sliver), operation for operation, as a structure-of-arrays loop.
+// Clipped: whether the face is a clipped piece.
+template <bool Clipped>
+static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
+                             const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
+  const FaceRecord F = face;  // a local copy: its fields stay in registers across the loop
+  const size_t first = out.extend(count);
+  const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
+  float *bx = out.bx.data() + first, *by = out.by.data() + first, *bz = out.bz.data() + first;
+  float *px = out.px.data() + first, *py = out.py.data() + first, *pz = out.pz.data() + first;
+  float *nx = out.nx.data() + first, *ny = out.ny.data() + first, *nz = out.nz.data() + first;
+  float *gx = out.gx.data() + first, *gy = out.gy.data() + first, *gz = out.gz.data() + first;
+  float *vx = out.vx.data() + first, *vy = out.vy.data() + first, *vz = out.vz.data() + first;
+  float *kdr = out.kd_r.data() + first, *kdg = out.kd_g.data() + first, *kdb = out.kd_b.data() + first;
+  float *ksr = out.ks_r.data() + first, *ksg = out.ks_g.data() + first, *ksb = out.ks_b.data() + first;
+  float* exponent = out.n.data() + first;
+  int32_t* integer_n = out.integer_n.data() + first;
+  uint32_t *sample = out.sample.data() + first, *triangle = out.triangle.data() + first,
+           *material = out.material.data() + first;
+#pragma GCC ivdep
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t k = sample_of[i];
+    const double x = sx[k], y = sy[k];
+    // surface_barycentrics()
+    const double w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
+    const double w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
+    const double w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
+    const double inv = 1.0 / (w0 + w1 + w2);
+    const float s0 = float(w0 * inv), s1 = float(w1 * inv), s2 = float(w2 * inv);
+    // in a clipped piece: Σ s_i (barycentrics of piece vertex i in the triangle)
+    const float b0 = Clipped ? s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6] : s0;
+    const float b1 = Clipped ? s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7] : s1;
+    const float b2 = Clipped ? s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8] : s2;
+    // p, V = normalize(-p) (glm: v · 1/sqrt(v·v))
+    const float p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
+    const float p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
+    const float p2 = b0 * F.p[2] + b1 * F.p[5] + b2 * F.p[8];
+    const float q0 = -p0, q1 = -p1, q2 = -p2;
+    const float inv_v = 1.0f / std::sqrt(q0 * q0 + q1 * q1 + q2 * q2);
+    const float v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
+    float g0 = F.ng[0], g1 = F.ng[1], g2 = F.ng[2];
+    const bool front = g0 * v0 + g1 * v1 + g2 * v2 >= 0.0f;
+    keep[first + i] = front || F.two_sided;
+    // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
+    const float m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
+    const float m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
+    const float m2 = b0 * F.n[2] + b1 * F.n[5] + b2 * F.n[8];
+    const float len = std::sqrt(m0 * m0 + m1 * m1 + m2 * m2);
+    const bool smooth = len > 1e-12f;
+    const float inv_len = 1.0f / len;
+    float n0 = smooth ? m0 * inv_len : g0, n1 = smooth ? m1 * inv_len : g1, n2 = smooth ? m2 * inv_len : g2;
+    // both normals on the eye's side
+    g0 = front ? g0 : -g0, g1 = front ? g1 : -g1, g2 = front ? g2 : -g2;
+    const bool flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
+    n0 = flip ? -n0 : n0, n1 = flip ? -n1 : n1, n2 = flip ? -n2 : n2;
+    bx[i] = b0, by[i] = b1, bz[i] = b2;
+    px[i] = p0, py[i] = p1, pz[i] = p2;
+    vx[i] = v0, vy[i] = v1, vz[i] = v2;
+    nx[i] = n0, ny[i] = n1, nz[i] = n2;
+    gx[i] = g0, gy[i] = g1, gz[i] = g2;
+    kdr[i] = F.kd[0], kdg[i] = F.kd[1], kdb[i] = F.kd[2];
+    ksr[i] = F.ks[0], ksg[i] = F.ks[1], ksb[i] = F.ks[2];
+    exponent[i] = F.exponent;
+    integer_n[i] = F.integer_n;
+    sample[i] = k, triangle[i] = F.triangle, material[i] = F.material;
+  }
+}
+
+void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count) {
+  const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
+  const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
+  if (surfaces.size() < max_samples) surfaces.resize(max_samples);
+  count = 0;
+  sc.faces.clear();
+  for (size_t m = 0; m < 3; ++m) {
+    batches[m].model = BatchModel(m);
+    batches[m].reset(max_samples);
+  }
+  // The faces met lately, by id: whether their samples take the SIMD path, and with which
+  // record (a tile's samples come back to the same few faces, block after block).
+  struct Recent {
+    uint32_t id = kNoTriangle;
+    int32_t record = -1;
+  };
+  Recent recent[64];
+  sc.simd_record.clear();
+  sc.simd_sample.clear();
+  FaceData face;
+  for (int by = 0; by < h; by += 4)
+    for (int bx = 0; bx < w; bx += 4)
+      for (int y = by; y < std::min(h, by + 4); ++y)
+        for (int x = bx; x < std::min(w, bx + 4); ++x)
+          for (int s = 0; s < spp; ++s) {
+            const uint32_t k = uint32_t((size_t(y) * w + x) * spp + s);
+            const uint32_t id = vis.id[k];
+            if (id == kNoTriangle) continue;
+            Recent& r = recent[id % std::size(recent)];
+            if (r.id != id) {
+              load_face(f, id, face);
+              r = Recent{id, -1};
+              if (face.batched && !face.textured && face.has_normal) {
+                r.record = int32_t(sc.faces.size());
+                sc.faces.push_back(face_record(f, face));
+              }
+            }
+            if (r.record >= 0) {
+              sc.simd_record.push_back(uint32_t(r.record));
+              sc.simd_sample.push_back(k);
+              continue;
+            }
+            if (face.id != id) load_face(f, id, face);
+            SurfaceSample& out = surfaces[count];
+            reconstruct(f, vis, k, face, out);
+            if (out.batched) batches[size_t(*f.material_batch[out.material])].push(out, f.material_exponent[out.material]);
+            else ++count;
+          }
+
+  // The SIMD path, face by face: their samples sorted by face (a counting sort, stable).
+  const size_t records = sc.faces.size();
+  sc.face_start.assign(records + 1, 0);
+  for (uint32_t r : sc.simd_record) ++sc.face_start[r + 1];
+  for (size_t r = 0; r < records; ++r) sc.face_start[r + 1] += sc.face_start[r];
+  sc.by_face.resize(sc.simd_sample.size());
+  sc.fill.assign(sc.face_start.begin(), sc.face_start.end() - 1);
+  for (size_t i = 0; i < sc.simd_sample.size(); ++i) sc.by_face[sc.fill[sc.simd_record[i]]++] = sc.simd_sample[i];
+  for (size_t m = 0; m < 3; ++m) {
+    sc.keep[m].resize(max_samples);
+    std::fill(sc.keep[m].begin(), sc.keep[m].begin() + batches[m].size(), 1u);
+  }
+  size_t first[3];
+  for (size_t m = 0; m < 3; ++m) first[m] = batches[m].size();
+  for (size_t r = 0; r < records; ++r) {
+    const FaceRecord& F = sc.faces[r];
+    SampleBatch& b = batches[F.model];
+    uint32_t* keep = sc.keep[F.model].data();
+    const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
+    const size_t n = sc.face_start[r + 1] - sc.face_start[r];
+    if (F.clipped) reconstruct_face<true>(F, samples, n, vis, b, keep);
+    else reconstruct_face<false>(F, samples, n, vis, b, keep);
+  }
+  // Its samples on the back of one-sided surfaces (black, unlit) move to the others.
+  for (size_t m = 0; m < 3; ++m) {
+    SampleBatch& b = batches[m];
+    bool all = true;
+    const uint32_t* keep = sc.keep[m].data();
+    for (size_t i = first[m]; i < b.size(); ++i) all = all && keep[i];
+    if (all) continue;
+    for (size_t i = first[m]; i < b.size(); ++i) {
+      if (keep[i]) continue;
+      surfaces[count] = b.surface(i);
+      surfaces[count].black = true;
+      surfaces[count++].batched = false;
+    }
+    b.keep_only(keep);
+  }
+}
+
+}  // namespace lumen

@@ -1,0 +1,54 @@
+// Surface reconstruction: from a tile's visibility buffer (the nearest triangle at each sample)
+// to the surface the shading stage lights there (surface_sample.h). At sample position s in
+// raster triangle t with vertices of clip-space w_i and screen-space edge functions e_i(s):
+//   b_i = (e_i / w_i) / Σ_j (e_j / w_j)          perspective-correct barycentrics
+//   p = Σ b_i p_i,  n = normalize(Σ b_i n_i),  V = normalize(-p)         (view space)
+// and the normals are turned to the side the eye sees. Akenine-Möller et al., Real-Time
+// Rendering (4th ed.), 23.1.1.
+//
+// The samples of the batched models (batched_lighting.h) on untextured faces, most
+// samples of most scenes, are reconstructed in structure-of-arrays loops that the compiler turns
+// into SIMD; the others one by one. Both compute the same operations in the same order, so a
+// sample's surface does not depend on the path it took.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "batched_lighting.h"
+#include "rasterizer.h"
+#include "surface_sample.h"
+
+namespace lumen {
+
+struct FrameShading;  // shading.h
+struct Material;
+
+// What the SIMD path reads of a face.
+struct FaceRecord {
+  double a[3], b[3], c[3];  // edge function k at (x, y): a[k]·x + b[k]·y + c[k], exact
+  double inv_w[3];
+  float piece[9];           // a clipped piece: its vertices' barycentrics in the triangle
+  float p[9], n[9], ng[3];  // vertices' positions and normals, unit geometric normal
+  float kd[3], ks[3], exponent;
+  int32_t integer_n, clipped, two_sided, model;  // model: its BatchModel
+  uint32_t triangle, material;
+};
+
+struct ReconstructionScratch {
+  std::vector<FaceRecord> faces;
+  std::vector<uint32_t> simd_sample, simd_record;  // the SIMD path's samples and their faces
+  std::vector<uint32_t> face_start, fill, by_face;  // the same samples sorted by face
+  std::vector<uint32_t> keep[3];  // per BatchModel and sample: not on the back of a one-sided face
+};
+
+// Reconstructs every visible sample of the tile, in 4x4-pixel blocks (so that the shadow rays
+// of neighbouring samples stay together): the batched ones into batches[BatchModel], the others
+// into surfaces[0, count) (grown as needed).
+void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& scratch,
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count);
+
+// A material's colours at a point: its textures at uv, for a footprint of `footprint` in UV
+// units (the mip level follows from it and the texture's size).
+void material_colours(const Material& m, vec2 uv, float footprint, rgb& kd, rgb& ks);
+
+}  // namespace lumen
