@@ -29,8 +29,8 @@ void SampleBatch::reset(size_t capacity) {
   for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
   for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-                  &ks_r, &ks_g, &ks_b, &n, &Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &E_r, &E_g, &E_b, &NoL,
-                  &lobe})
+                  &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b, &E_r,
+                  &E_g, &E_b, &NoL, &lobe})
     v->resize(capacity);
   base.resize(capacity);
   power.resize(capacity);
@@ -42,7 +42,7 @@ size_t SampleBatch::extend(size_t count) {
   return first;
 }
 
-void SampleBatch::push(const SurfaceSample& s, float exponent) {
+void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start) {
   const size_t i = extend(1);
   sample[i] = s.sample, triangle[i] = s.triangle, material[i] = s.material;
   bx[i] = s.b.x, by[i] = s.b.y, bz[i] = s.b.z;
@@ -54,6 +54,7 @@ void SampleBatch::push(const SurfaceSample& s, float exponent) {
   ks_r[i] = s.ks.x, ks_g[i] = s.ks.y, ks_b[i] = s.ks.z;
   n[i] = exponent;
   integer_n[i] = integer_exponent(exponent);
+  start_x[i] = start.x, start_y[i] = start.y, start_z[i] = start.z;
 }
 
 void SampleBatch::keep_only(const uint32_t* keep) {
@@ -62,7 +63,7 @@ void SampleBatch::keep_only(const uint32_t* keep) {
     if (!keep[i]) continue;
     for (auto* v : {&sample, &triangle, &material}) (*v)[out] = (*v)[i];
     for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-                    &ks_r, &ks_g, &ks_b, &n})
+                    &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z})
       (*v)[out] = (*v)[i];
     integer_n[out] = integer_n[i];
     ++out;

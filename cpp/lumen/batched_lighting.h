@@ -24,22 +24,24 @@ float specular_exponent(const Material& m);
 bool batchable(const ViewLight& light);
 
 // Surface samples of one model, in structure-of-arrays form: the fields of SurfaceSample
-// (without the tangent, which these models do not use) and the material's exponent. The arrays
-// only grow: a batch is reused from tile to tile without allocating.
+// (without the tangent, which these models do not use), the material's exponent, and where the
+// sample's shadow rays start (before their offset). The arrays only grow: a batch is reused
+// from tile to tile without allocating.
 struct SampleBatch {
   BatchModel model = BatchModel::lambert;
   std::vector<uint32_t> sample, triangle, material;
   std::vector<float> bx, by, bz, px, py, pz, nx, ny, nz, gx, gy, gz, vx, vy, vz;
-  std::vector<float> kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n;
+  std::vector<float> kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n, start_x, start_y, start_z;
   std::vector<int32_t> integer_n;  // power.h's integer_exponent(n)
   // The last light_batch: what the light gives each sample (L, distance, as in LightSample)
   // and f·max(0, N·L)·E⊥, the unshadowed radiance it reflects (0 where the light is behind).
   std::vector<float> Lx, Ly, Lz, distance, out_r, out_g, out_b;
+  std::vector<float> rad_r, rad_g, rad_b;  // the caller's: the radiance each sample has so far
 
   size_t size() const { return count_; }
   // Room for up to `capacity` samples; empties the batch.
   void reset(size_t capacity);
-  void push(const SurfaceSample& s, float exponent);
+  void push(const SurfaceSample& s, float exponent, vec3 start);
   // Appends `count` samples that the caller fills in place; returns the first one's index.
   size_t extend(size_t count);
   // Keeps the samples whose keep[i] is set, in order.

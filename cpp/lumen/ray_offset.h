@@ -12,21 +12,20 @@ namespace lumen {
 // (2019), ch. 6: move p along the geometric normal n by a fixed number of float ULPs of each
 // coordinate (so the offset scales with the position's own rounding error), and by a small
 // absolute step near the origin where ULPs vanish.
-inline vec3 offset_ray_origin(vec3 p, vec3 n) {
+inline float offset_ray_coordinate(float p, float n) {
   constexpr float kOrigin = 1.0f / 32.0f;        // below this, ULPs are too small: go absolute
   constexpr float kFloatScale = 1.0f / 65536.0f;  // the absolute step, in scene units
   constexpr float kIntScale = 256.0f;             // the relative step, in ULPs
-  vec3 out;
-  for (int k = 0; k < 3; ++k) {
-    int32_t bits;
-    std::memcpy(&bits, &p[k], 4);
-    int32_t of = int32_t(kIntScale * n[k]);
-    bits += (p[k] < 0.0f) ? -of : of;
-    float moved;
-    std::memcpy(&moved, &bits, 4);
-    out[k] = std::fabs(p[k]) < kOrigin ? p[k] + kFloatScale * n[k] : moved;
-  }
-  return out;
+  int32_t bits;
+  std::memcpy(&bits, &p, 4);
+  const int32_t of = int32_t(kIntScale * n);
+  bits += (p < 0.0f) ? -of : of;
+  float moved;
+  std::memcpy(&moved, &bits, 4);
+  return std::fabs(p) < kOrigin ? p + kFloatScale * n : moved;
+}
+inline vec3 offset_ray_origin(vec3 p, vec3 n) {
+  return vec3(offset_ray_coordinate(p.x, n.x), offset_ray_coordinate(p.y, n.y), offset_ray_coordinate(p.z, n.z));
 }
 
 // Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II (2021), ch. 4: on a triangle

@@ -13,8 +13,22 @@
 
 namespace lumen {
 
-// A ray owner with this bit set is an index into ShadingScratch::gouraud, not a sample.
-static constexpr uint32_t kGouraudRay = 0x80000000u;
+// Where light adds up: a sample's radiance, in ShadingScratch::radiance (by sample) or, for a
+// batched sample, in its batch's rad_* arrays (which vector loops add to); or, for a Gouraud
+// sample's shadow rays, its share's visible weight. An "owner" names one of them:
+static constexpr uint32_t kGouraudRay = 0x80000000u;  // | index into ShadingScratch::gouraud
+static constexpr uint32_t kBatchRay = 0x40000000u;    // | BatchModel << 28 | index in its batch
+static uint32_t batch_owner(size_t model, size_t i) { return kBatchRay | uint32_t(model) << 28 | uint32_t(i); }
+
+static void add_radiance(ShadingScratch& sc, uint32_t owner, rgb c) {
+  if (owner & kBatchRay) {
+    SampleBatch& b = sc.batches[(owner >> 28) & 3u];
+    const size_t i = owner & 0x0fffffffu;
+    b.rad_r[i] += c.x, b.rad_g[i] += c.y, b.rad_b[i] += c.z;
+  } else {
+    sc.radiance[owner] += c;
+  }
+}
 static constexpr size_t kMaxRayBatch = 1 << 16;  // shadow rays gathered before tracing them
 
 ShadingScratch::ShadingScratch() = default;
@@ -156,16 +170,7 @@ static bool uses_exact(const FrameShading& f, size_t l) {
 // The shadow ray from a surface sample to the light point x (ls: what x gives the sample).
 static ShadowRay shadow_ray(const FrameShading& f, const SurfaceSample& s, size_t l, const LightPoint& x,
                             const LightSample& ls, ShadingMode mode) {
-  const ViewGeometry& g = *f.geometry;
-  vec3 start = s.p;
-  if (mode != ShadingMode::flat) {
-    const uvec3 t = g.triangles[s.triangle];
-    const vec3 pv[3] = {g.position[t.x], g.position[t.y], g.position[t.z]};
-    vec3 nv[3] = {g.normal[t.x], g.normal[t.y], g.normal[t.z]};
-    for (vec3& n : nv)
-      if (glm::dot(n, s.ng) < 0.0f) n = -n;  // the side the eye sees, as in reconstruct()
-    start = terminator_safe_point(s.p, pv, nv, s.b);
-  }
+  const vec3 start = mode == ShadingMode::flat ? s.p : shadow_ray_start(*f.geometry, s);
   vec3 side = glm::dot(s.ng, ls.L) >= 0.0f ? s.ng : -s.ng;
   vec3 origin = offset_ray_origin(start, side);
   const uint32_t group = f.light_group.empty() ? 0u : f.light_group[l];
@@ -174,6 +179,39 @@ static ShadowRay shadow_ray(const FrameShading& f, const SurfaceSample& s, size_
   float d = glm::length(to);
   // Stop just short of the light, so a light on a surface is not shadowed by that surface.
   return {origin, d > 0.0f ? to / d : ls.L, d * (1.0f - 1e-5f), group};
+}
+
+// shadow_ray() for every sample of a batch lit by the point or directional light l, as
+// structure-of-arrays loops; the samples that the light does not reach get no ray (tfar < 0).
+static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_t l, ShadowRayBatch& rays) {
+  const size_t count = b.size();
+  rays.reserve(count);
+  rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
+  const bool directional = std::holds_alternative<DirectionalLight>(f.lights[l].model);
+  const vec3 x = f.lights[l].point().position;
+  const float *sx = b.start_x.data(), *sy = b.start_y.data(), *sz = b.start_z.data();
+  const float *gx = b.gx.data(), *gy = b.gy.data(), *gz = b.gz.data();
+  const float *Lx = b.Lx.data(), *Ly = b.Ly.data(), *Lz = b.Lz.data(), *dist = b.distance.data();
+  const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();
+  float *ox = rays.ox.data(), *oy = rays.oy.data(), *oz = rays.oz.data();
+  float *dx = rays.dx.data(), *dy = rays.dy.data(), *dz = rays.dz.data(), *tfar = rays.tfar.data();
+#pragma GCC ivdep
+  for (size_t i = 0; i < count; ++i) {
+    const bool lit = cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f;
+    const bool toward = gx[i] * Lx[i] + gy[i] * Ly[i] + gz[i] * Lz[i] >= 0.0f;  // the side facing the light
+    const float s0 = toward ? gx[i] : -gx[i], s1 = toward ? gy[i] : -gy[i], s2 = toward ? gz[i] : -gz[i];
+    const float o0 = offset_ray_coordinate(sx[i], s0), o1 = offset_ray_coordinate(sy[i], s1),
+                o2 = offset_ray_coordinate(sz[i], s2);
+    const float t0 = x.x - o0, t1 = x.y - o1, t2 = x.z - o2;
+    const float d = std::sqrt(t0 * t0 + t1 * t1 + t2 * t2);
+    const bool away = d > 0.0f;
+    ox[i] = o0, oy[i] = o1, oz[i] = o2;
+    dx[i] = directional || !away ? Lx[i] : t0 / d;
+    dy[i] = directional || !away ? Ly[i] : t1 / d;
+    dz[i] = directional || !away ? Lz[i] : t2 / d;
+    const float t = directional ? dist[i] : d * (1.0f - 1e-5f);
+    tfar[i] = lit ? t : -1.0f;
+  }
 }
 
 // Traces the gathered shadow rays and adds what the visible ones carry; empties the batch.
@@ -189,7 +227,7 @@ static size_t trace_batch(const FrameShading& f, ShadingScratch& sc) {
     if (!sc.visible[r]) continue;
     const uint32_t owner = sc.ray_owner[r];
     if (owner & kGouraudRay) sc.gouraud[owner & ~kGouraudRay].visible += sc.ray_contribution[r].x;
-    else sc.radiance[owner] += sc.ray_contribution[r];
+    else add_radiance(sc, owner, sc.ray_contribution[r]);
   }
   sc.rays.clear();
   sc.ray_owner.clear();
@@ -212,15 +250,23 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
   // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
   size_t count = 0;
-  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count);
+  bool batch_shadows = false;
+  for (const ViewLight& light : f.lights) batch_shadows = batch_shadows || (f.tracer && light.casts_shadows && batchable(light));
+  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, batch_shadows);
   sc.radiance.assign(max_samples, rgb(0.0f));
   for (size_t si = 0; si < count; ++si) {
     const SurfaceSample& s = sc.surfaces[si];
     if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);
   }
-  for (const SampleBatch& b : sc.batches)
-    for (size_t i = 0; i < b.size(); ++i)
-      sc.radiance[b.sample[i]] = emission_and_ambient(f, b.material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
+  for (SampleBatch& b : sc.batches) {
+    uint32_t last = kNoTriangle;
+    rgb kd(-1.0f), base(0.0f);
+    for (size_t i = 0; i < b.size(); ++i) {
+      const rgb kd_i(b.kd_r[i], b.kd_g[i], b.kd_b[i]);
+      if (b.material[i] != last || kd_i != kd) last = b.material[i], kd = kd_i, base = emission_and_ambient(f, last, kd);
+      b.rad_r[i] = base.x, b.rad_g[i] = base.y, b.rad_b[i] = base.z;
+    }
+  }
 
   size_t rays_traced = 0;
   for (size_t l = 0; l < f.lights.size(); ++l) {
@@ -234,7 +280,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     sc.ray_contribution.clear();
     sc.gouraud.clear();
     // Light l at one sample, one sample at a time: every light and model, every shading mode.
-    auto light_sample = [&](const SurfaceSample& s) {
+    auto light_sample = [&](const SurfaceSample& s, uint32_t owner) {
       const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
       const ivec2 pos = vis.position[s.sample];
       const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
@@ -244,7 +290,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         rgb c = gouraud_contribution(f, s, l);
         if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) return;
         if (!shadowed) {
-          sc.radiance[s.sample] += c;
+          add_radiance(sc, owner, c);
           return;
         }
         GouraudShare share{s.sample, c, 0.0f, 0.0f};
@@ -264,7 +310,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       }
       Lobe lobe = Lobe::all;
       if (exact) {  // diffuse in closed form, unoccluded; the specular lobe still sampled
-        sc.radiance[s.sample] += exact_diffuse(f, s, l, mode);
+        add_radiance(sc, owner, exact_diffuse(f, s, l, mode));
         lobe = Lobe::specular;
       }
       for (int k = 0; k < samples; ++k) {
@@ -273,43 +319,50 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         rgb c = light_contribution(f, s, l, x, ls, mode, lobe);
         if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
         if (!shadowed) {
-          sc.radiance[s.sample] += c;
+          add_radiance(sc, owner, c);
           continue;
         }
         sc.rays.push_back(shadow_ray(f, s, l, x, ls, mode));
-        sc.ray_owner.push_back(s.sample);
+        sc.ray_owner.push_back(owner);
         sc.ray_contribution.push_back(c);
       }
       // Memory stays bounded whatever spp x samples: trace what has gathered so far.
       if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
     };
-    for (SampleBatch& b : sc.batches) {
+    for (size_t m = 0; m < std::size(sc.batches); ++m) {
+      SampleBatch& b = sc.batches[m];
       if (b.size() == 0) continue;
       if (!batched) {  // a light that batches cannot take: their samples one by one
-        for (size_t i = 0; i < b.size(); ++i) light_sample(b.surface(i));
+        for (size_t i = 0; i < b.size(); ++i) light_sample(b.surface(i), batch_owner(m, i));
         continue;
       }
       light_batch(b, light);
-      const LightPoint x = light.point();
+      float *rr = b.rad_r.data(), *rg = b.rad_g.data(), *rb = b.rad_b.data();
+      const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();
+      const float* reached = nullptr;  // shadowed: tfar of each sample's ray, < 0 where it does not reach
+      if (shadowed) {
+        batch_shadow_rays(f, b, l, sc.batch_rays);
+        auto t0 = std::chrono::steady_clock::now();
+        f.tracer->trace(sc.batch_rays, b.size());
+        sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+        for (size_t i = 0; i < b.size(); ++i) rays_traced += cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f;
+        reached = sc.batch_rays.tfar.data();
+      }
+      // (adding 0 where nothing is reflected or the light is occluded: the same as not adding)
+#pragma GCC ivdep
       for (size_t i = 0; i < b.size(); ++i) {
-        const rgb c(b.out_r[i], b.out_g[i], b.out_b[i]);
-        if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
-        if (!shadowed) {
-          sc.radiance[b.sample[i]] += c;
-          continue;
-        }
-        const LightSample ls{vec3(b.Lx[i], b.Ly[i], b.Lz[i]), b.distance[i], rgb(0.0f)};
-        sc.rays.push_back(shadow_ray(f, b.surface(i), l, x, ls, ShadingMode::phong));
-        sc.ray_owner.push_back(b.sample[i]);
-        sc.ray_contribution.push_back(c);
-        if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
+        const bool lit = (cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f) && (!reached || reached[i] >= 0.0f);
+        rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
       }
     }
     for (size_t si = 0; si < count; ++si)
-      if (!sc.surfaces[si].black) light_sample(sc.surfaces[si]);
+      if (!sc.surfaces[si].black) light_sample(sc.surfaces[si], sc.surfaces[si].sample);
     rays_traced += trace_batch(f, sc);
     for (const GouraudShare& g : sc.gouraud) sc.radiance[g.sample] += g.lighting * (g.visible / g.total);
   }
+
+  for (const SampleBatch& b : sc.batches)
+    for (size_t i = 0; i < b.size(); ++i) sc.radiance[b.sample[i]] = rgb(b.rad_r[i], b.rad_g[i], b.rad_b[i]);
 
   if (scene.fog.mode != Fog::Mode::none) {
     auto fog = [&](uint32_t sample, vec3 p) { sc.radiance[sample] = scene.fog.apply(sc.radiance[sample], glm::length(p)); };

@@ -64,6 +64,7 @@ struct ShadingScratch {
   std::vector<GouraudShare> gouraud;
   std::vector<SurfaceSample> surfaces;
   std::vector<ShadowRay> rays;
+  ShadowRayBatch batch_rays;  // a batch's shadow rays
   std::vector<uint32_t> ray_owner;
   std::vector<rgb> ray_contribution;
   std::vector<uint8_t> visible;

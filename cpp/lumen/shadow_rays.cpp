@@ -176,4 +176,45 @@ void ShadowRayTracer::trace(const ShadowRay* rays, size_t count, uint8_t* visibl
   }
 }
 
+void ShadowRayBatch::reserve(size_t count) {
+  if (tfar.size() >= count) return;
+  for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &tfar}) v->resize(count);
+}
+
+void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
+#if LUMEN_EMBREE_MAJOR < 4
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+#endif
+  alignas(64) RTCRay16 packet;
+  for (size_t i = 0; i < 16; ++i) {
+    packet.tnear[i] = 0.0f;
+    packet.time[i] = 0.0f;
+    packet.mask[i] = 0xffffffffu;
+    packet.id[i] = rays.ignored_group;
+    packet.flags[i] = 0;
+  }
+  for (size_t base = 0; base < count; base += 16) {
+    const size_t n = std::min<size_t>(16, count - base);
+    alignas(64) int valid[16];
+    bool any = false;
+    for (size_t i = 0; i < 16; ++i) {
+      const size_t r = base + std::min(i, n - 1);
+      valid[i] = i < n && rays.tfar[r] >= 0.0f ? -1 : 0;
+      any = any || valid[i];
+      packet.org_x[i] = rays.ox[r], packet.org_y[i] = rays.oy[r], packet.org_z[i] = rays.oz[r];
+      packet.dir_x[i] = rays.dx[r], packet.dir_y[i] = rays.dy[r], packet.dir_z[i] = rays.dz[r];
+      packet.tfar[i] = rays.tfar[r];
+    }
+    if (!any) continue;
+#if LUMEN_EMBREE_MAJOR >= 4
+    rtcOccluded16(valid, impl_->scene, &packet, nullptr);
+#else
+    rtcOccluded16(valid, impl_->scene, &context, &packet);
+#endif
+    for (size_t i = 0; i < n; ++i) rays.tfar[base + i] = packet.tfar[i];  // -inf where occluded
+  }
+}
+
 }  // namespace lumen

@@ -18,6 +18,15 @@ struct ShadowRay {
   uint32_t ignored_group = 0;  // 1 + the index of a triangle group this ray passes through
 };
 
+// Shadow rays in structure-of-arrays form, as the batched lights make them (shading.cpp): ray i
+// is traced where tfar[i] >= 0, and comes back with tfar[i] < 0 where it is occluded (or was
+// not traced). The arrays only grow.
+struct ShadowRayBatch {
+  std::vector<float> ox, oy, oz, dx, dy, dz, tfar;
+  uint32_t ignored_group = 0;  // of every ray (ShadowRay::ignored_group)
+  void reserve(size_t count);
+};
+
 // A run of triangles that some rays pass through: an area light's own surface, which must not
 // shadow the light's own samples (it would, where the tessellation cuts inside the true shape).
 struct TriangleGroup {
@@ -38,6 +47,8 @@ class ShadowRayTracer {
   // visible[i] = 1 when nothing lies between rays[i].origin and rays[i].tfar, else 0. Rays are
   // traced in packets of 16; give them in a coherent order (neighbouring pixels together).
   void trace(const ShadowRay* rays, size_t count, uint8_t* visible) const;
+  // The same for a batch: its first `count` rays, 16 consecutive ones per packet.
+  void trace(ShadowRayBatch& rays, size_t count) const;
   // One ray at a time through rtcOccluded1, for comparison with the packets.
   void trace_single(const ShadowRay* rays, size_t count, uint8_t* visible) const;
 

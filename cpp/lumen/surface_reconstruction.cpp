@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "ray_offset.h"
 #include "shading.h"
 
 namespace lumen {
@@ -13,6 +14,15 @@ void material_colours(const Material& m, vec2 uv, float footprint, rgb& kd, rgb&
   ks = m.ks_texture ? m.ks_texture->sample(uv, footprint * float(std::max(m.ks_texture->levels[0].width,
                                                                            m.ks_texture->levels[0].height)))
                     : m.ks;
+}
+
+vec3 shadow_ray_start(const ViewGeometry& g, const SurfaceSample& s) {
+  const uvec3 t = g.triangles[s.triangle];
+  const vec3 pv[3] = {g.position[t.x], g.position[t.y], g.position[t.z]};
+  vec3 nv[3] = {g.normal[t.x], g.normal[t.y], g.normal[t.z]};
+  for (vec3& n : nv)
+    if (glm::dot(n, s.ng) < 0.0f) n = -n;  // the side the eye sees, as in reconstruct()
+  return terminator_safe_point(s.p, pv, nv, s.b);
 }
 
 // Perspective-correct barycentrics in the original triangle of raster triangle `id` at the
@@ -134,8 +144,8 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
 
 // reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
 // geometric normal: not a sliver), operation for operation, as a structure-of-arrays loop.
-// Clipped: whether the face is a clipped piece.
-template <bool Clipped>
+// Clipped: whether the face is a clipped piece; Shadows: whether to find shadow_ray_start().
+template <bool Clipped, bool Shadows>
 static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   const FaceRecord F = face;  // a local copy: its fields stay in registers across the loop
@@ -149,6 +159,7 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
   float *kdr = out.kd_r.data() + first, *kdg = out.kd_g.data() + first, *kdb = out.kd_b.data() + first;
   float *ksr = out.ks_r.data() + first, *ksg = out.ks_g.data() + first, *ksb = out.ks_b.data() + first;
   float* exponent = out.n.data() + first;
+  float *sx0 = out.start_x.data() + first, *sy0 = out.start_y.data() + first, *sz0 = out.start_z.data() + first;
   int32_t* integer_n = out.integer_n.data() + first;
   uint32_t *sample = out.sample.data() + first, *triangle = out.triangle.data() + first,
            *material = out.material.data() + first;
@@ -188,6 +199,21 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
     g0 = front ? g0 : -g0, g1 = front ? g1 : -g1, g2 = front ? g2 : -g2;
     const bool flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
     n0 = flip ? -n0 : n0, n1 = flip ? -n1 : n1, n2 = flip ? -n2 : n2;
+    if (Shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
+      const float b[3] = {b0, b1, b2};
+      float l0 = p0, l1 = p1, l2 = p2;
+      for (int v = 0; v < 3; ++v) {
+        const float* N = F.n + 3 * v;
+        const float* P = F.p + 3 * v;
+        const bool away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
+        const float u0 = away ? -N[0] : N[0], u1 = away ? -N[1] : N[1], u2 = away ? -N[2] : N[2];
+        const float d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
+        const float k = b[v] * d;
+        const bool lift = d < 0.0f;
+        l0 = lift ? l0 - k * u0 : l0, l1 = lift ? l1 - k * u1 : l1, l2 = lift ? l2 - k * u2 : l2;
+      }
+      sx0[i] = l0, sy0[i] = l1, sz0[i] = l2;
+    }
     bx[i] = b0, by[i] = b1, bz[i] = b2;
     px[i] = p0, py[i] = p1, pz[i] = p2;
     vx[i] = v0, vy[i] = v1, vz[i] = v2;
@@ -202,7 +228,8 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
 }
 
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
-                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count) {
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
+                      bool shadows) {
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
   const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
   if (surfaces.size() < max_samples) surfaces.resize(max_samples);
@@ -247,8 +274,11 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
             if (face.id != id) load_face(f, id, face);
             SurfaceSample& out = surfaces[count];
             reconstruct(f, vis, k, face, out);
-            if (out.batched) batches[size_t(*f.material_batch[out.material])].push(out, f.material_exponent[out.material]);
-            else ++count;
+            if (out.batched)
+              batches[size_t(*f.material_batch[out.material])].push(
+                  out, f.material_exponent[out.material], shadows ? shadow_ray_start(*f.geometry, out) : out.p);
+            else
+              ++count;
           }
 
   // The SIMD path, face by face: their samples sorted by face (a counting sort, stable).
@@ -271,8 +301,13 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     uint32_t* keep = sc.keep[F.model].data();
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
     const size_t n = sc.face_start[r + 1] - sc.face_start[r];
-    if (F.clipped) reconstruct_face<true>(F, samples, n, vis, b, keep);
-    else reconstruct_face<false>(F, samples, n, vis, b, keep);
+    if (F.clipped) {
+      if (shadows) reconstruct_face<true, true>(F, samples, n, vis, b, keep);
+      else reconstruct_face<true, false>(F, samples, n, vis, b, keep);
+    } else {
+      if (shadows) reconstruct_face<false, true>(F, samples, n, vis, b, keep);
+      else reconstruct_face<false, false>(F, samples, n, vis, b, keep);
+    }
   }
   // Its samples on the back of one-sided surfaces (black, unlit) move to the others.
   for (size_t m = 0; m < 3; ++m) {

@@ -43,9 +43,15 @@ struct ReconstructionScratch {
 
 // Reconstructs every visible sample of the tile, in 4x4-pixel blocks (so that the shadow rays
 // of neighbouring samples stay together): the batched ones into batches[BatchModel], the others
-// into surfaces[0, count) (grown as needed).
+// into surfaces[0, count) (grown as needed). shadows: whether the batches need their samples'
+// shadow_ray_start().
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& scratch,
-                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count);
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count, bool shadows);
+
+// Where the shadow rays of a sample shaded at the sample (Gouraud, Phong) leave from, before
+// their offset (ray_offset.h): its point lifted off the facet by terminator_safe_point(), with
+// the vertex normals on the side the eye sees.
+vec3 shadow_ray_start(const ViewGeometry& g, const SurfaceSample& s);
 
 // A material's colours at a point: its textures at uv, for a footprint of `footprint` in UV
 // units (the mip level follows from it and the texture's size).

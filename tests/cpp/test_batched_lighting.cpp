@@ -289,7 +289,7 @@ void check_batch(const NamedMaterial& nm, const std::vector<NamedLight>& lights,
     b.model = *model;
     b.reset(ss.size());
     for (size_t i = 0; i < ss.size(); ++i)
-      b.push(surface_at(uint32_t(i), ss[i].p, ss[i].n, ss[i].V, ss[i].kd, ss[i].ks), exponents ? (*exponents)[i] : nm.exponent);
+      b.push(surface_at(uint32_t(i), ss[i].p, ss[i].n, ss[i].V, ss[i].kd, ss[i].ks), exponents ? (*exponents)[i] : nm.exponent, vec3(0.0f));
     ASSERT_EQ(b.size(), ss.size());
     light_batch(b, nl.light);
 
@@ -381,7 +381,7 @@ TEST(BatchedLighting, ReusedBatchMatchesAFreshOne) {
   SampleBatch reused;
   reused.model = BatchModel::blinn_phong;
   reused.reset(2000);
-  for (int i = 0; i < 2000; ++i) reused.push(surface_at(0, vec3(1, 2, -3), vec3(0, 0, 1), vec3(0, 0, 1), rgb(1), rgb(1)), 1e6f);
+  for (int i = 0; i < 2000; ++i) reused.push(surface_at(0, vec3(1, 2, -3), vec3(0, 0, 1), vec3(0, 0, 1), rgb(1), rgb(1)), 1e6f, vec3(0.0f));
   light_batch(reused, lights[0].light);
   reused.reset(samples[1].size());
   SampleBatch fresh;
@@ -389,8 +389,8 @@ TEST(BatchedLighting, ReusedBatchMatchesAFreshOne) {
   fresh.reset(samples[1].size());
   for (size_t i = 0; i < samples[1].size(); ++i) {
     const Sample& s = samples[1][i];
-    reused.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f);
-    fresh.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f);
+    reused.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f, vec3(0.0f));
+    fresh.push(surface_at(uint32_t(i), s.p, s.n, s.V, s.kd, s.ks), 64.0f, vec3(0.0f));
   }
   ASSERT_EQ(reused.size(), samples[1].size());
   light_batch(reused, lights[1].light);
@@ -411,10 +411,10 @@ TEST(BatchedLighting, EdgeCasesHaveTheExpectedValues) {
   SampleBatch b;
   b.model = BatchModel::lambert;
   b.reset(4);
-  b.push(surface_at(0, kLightPosition, vec3(0, 0, 1), glm::normalize(-kLightPosition), rgb(1), rgb(0)), 0.0f);  // d = 0
-  b.push(surface_at(1, kLightPosition - vec3(0, 2, 0), vec3(1, 0, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);     // N·L = 0
-  b.push(surface_at(2, kLightPosition - vec3(0, 2, 0), vec3(0, -1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);    // N·L = -1
-  b.push(surface_at(3, kLightPosition - vec3(0, 2, 0), vec3(0, 1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f);     // N·L = 1
+  b.push(surface_at(0, kLightPosition, vec3(0, 0, 1), glm::normalize(-kLightPosition), rgb(1), rgb(0)), 0.0f, vec3(0.0f));  // d = 0
+  b.push(surface_at(1, kLightPosition - vec3(0, 2, 0), vec3(1, 0, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f, vec3(0.0f));     // N·L = 0
+  b.push(surface_at(2, kLightPosition - vec3(0, 2, 0), vec3(0, -1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f, vec3(0.0f));    // N·L = -1
+  b.push(surface_at(3, kLightPosition - vec3(0, 2, 0), vec3(0, 1, 0), vec3(0, 0, 1), rgb(1), rgb(0)), 0.0f, vec3(0.0f));     // N·L = 1
   light_batch(b, light);
   // At the light: L = +z, distance 0, E⊥ = I / (1e-6)², Lambert's kd/π times N·L = 1.
   EXPECT_EQ(b.Lx[0], 0.0f);
@@ -435,7 +435,7 @@ TEST(BatchedLighting, EdgeCasesHaveTheExpectedValues) {
     bb.model = BatchModel::blinn_phong;
     bb.reset(1);
     const vec3 p = kLightPosition - vec3(0, 2, 0);
-    bb.push(surface_at(0, p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1)), n);
+    bb.push(surface_at(0, p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1)), n, vec3(0.0f));
     light_batch(bb, light);
     LightSample ls;
     const rgb ref = scalar_reference(m, light, Sample{p, vec3(0, 1, 0), vec3(0, -1, 0), rgb(0), rgb(1), ""}, ls);
