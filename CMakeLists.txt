@@ -37,6 +37,10 @@ find_package(nlohmann_json 3 QUIET)
 lumen_require(nlohmann_json_FOUND nlohmann-json3-dev "nlohmann/json (scene files)")
 find_package(tinyobjloader QUIET)
 lumen_require(tinyobjloader_FOUND libtinyobjloader-dev "tinyobjloader (OBJ meshes)")
+# Debian builds tinygltf as a shared library (README.Debian), with its JSON and stb_image inside:
+# linking it defines no symbol of ours twice, and no TINYGLTF_IMPLEMENTATION is needed.
+find_package(TinyGLTF QUIET)
+lumen_require(TinyGLTF_FOUND libtinygltf-dev "tinygltf (glTF 2.0 scenes)")
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
 find_library(STB_LIBRARY stb)
 if(STB_INCLUDE_DIR AND STB_LIBRARY)
@@ -52,6 +56,7 @@ add_library(lumen_core STATIC
   cpp/lumen/brdf.cpp
   cpp/lumen/camera.cpp
   cpp/lumen/clipping.cpp
+  cpp/lumen/gltf_loader.cpp
   cpp/lumen/image_io.cpp
   cpp/lumen/json_reader.cpp
   cpp/lumen/light_loader.cpp
@@ -78,7 +83,7 @@ target_compile_definitions(lumen_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPE
                            PRIVATE LUMEN_EMBREE_MAJOR=${LUMEN_EMBREE_MAJOR})
 target_link_libraries(lumen_core PUBLIC glm::glm Threads::Threads
                       PRIVATE embree nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
-                              ${STB_LIBRARY})
+                              TinyGLTF::TinyGLTF ${STB_LIBRARY})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lumen_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
   # The images do not depend on the instruction set: no fused multiply-adds contracted from

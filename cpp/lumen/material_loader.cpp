@@ -21,8 +21,10 @@ rgb colour_or(const JsonField& f, const char* key, rgb fallback) {
 // A colour, or an image texture: "file.png" or {"texture": "file.png", "wrap": "repeat" | "clamp",
 // "filter": "trilinear" | "bilinear" | "nearest", "srgb": true, "scale": colour}. A textured
 // colour's constant value is the image's mean (used where there is no UV, as in brdf()).
+// The file may also be {"$image": k}, an image handed over in `images`.
 rgb colour_or_texture(const JsonField& f, const char* key, rgb fallback, const std::string& base_dir,
-                      std::shared_ptr<const Texture>& texture, std::vector<std::string>& warnings) {
+                      const ImageTable& images, std::shared_ptr<const Texture>& texture,
+                      std::vector<std::string>& warnings) {
   auto v = f.find(key);
   if (!v) return fallback;
   if (!v->json().is_string() && !v->json().is_object()) return v->colour();
@@ -32,9 +34,15 @@ rgb colour_or_texture(const JsonField& f, const char* key, rgb fallback, const s
     v->warn_unknown_keys({"texture", "wrap", "filter", "srgb", "scale"}, warnings);
     if (auto s = v->find("srgb")) srgb = s->boolean();
   }
-  std::filesystem::path path = file.string();
-  if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
-  auto t = load_texture(path.lexically_normal().string(), file.source_prefix(), srgb);
+  std::shared_ptr<Texture> t;
+  if (file.json().is_object() && !images.empty()) {
+    const EncodedImage& image = images[size_t(file.at("$image").integer(0, (long long)images.size() - 1))];
+    t = decode_texture(image.bytes, image.name, file.source_prefix(), srgb);
+  } else {
+    std::filesystem::path path = file.string();
+    if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
+    t = load_texture(path.lexically_normal().string(), file.source_prefix(), srgb);
+  }
   if (v->json().is_object()) {
     if (auto w = v->find("wrap")) t->wrap = w->one_of({"repeat", "clamp"}) == "repeat" ? Texture::Wrap::repeat : Texture::Wrap::clamp;
     if (auto w = v->find("filter")) {
@@ -129,33 +137,33 @@ rgb normal_incidence_fresnel(const Material& m) {
 }  // namespace
 
 Material parse_material(const std::string& name, const JsonField& f, std::vector<std::string>& warnings,
-                        const std::string& base_dir) {
+                        const std::string& base_dir, const ImageTable& images) {
   Material m;
   m.name = name;
   std::string model = f.at("model").one_of({"lambert", "phong", "blinn_phong", "microfacet", "ward"});
   m.emission = colour_or(f, "emission", rgb(0.0f));
   if (model == "lambert") {
     f.warn_unknown_keys({"model", "kd", "ka", "emission"}, warnings);
-    m.kd = colour_or_texture(f, "kd", rgb(0.8f), base_dir, m.kd_texture, warnings);
+    m.kd = colour_or_texture(f, "kd", rgb(0.8f), base_dir, images, m.kd_texture, warnings);
     m.ks = rgb(0.0f);
     m.model = Lambert{};
   } else if (model == "phong" || model == "blinn_phong") {
     f.warn_unknown_keys({"model", "ka", "kd", "ks", "n", "emission"}, warnings);
-    m.kd = colour_or_texture(f, "kd", rgb(0.8f), base_dir, m.kd_texture, warnings);
-    m.ks = colour_or_texture(f, "ks", rgb(0.0f), base_dir, m.ks_texture, warnings);
+    m.kd = colour_or_texture(f, "kd", rgb(0.8f), base_dir, images, m.kd_texture, warnings);
+    m.ks = colour_or_texture(f, "ks", rgb(0.0f), base_dir, images, m.ks_texture, warnings);
     float n = f.has("n") ? phong_exponent(f.at("n")) : 32.0f;
     if (model == "phong") m.model = Phong{n};
     else m.model = BlinnPhong{n};
   } else if (model == "microfacet") {
     f.warn_unknown_keys({"model", "ka", "kd", "ks", "emission", "distribution", "geometry", "fresnel", "form",
                          "roughness", "ior", "eta", "k", "metal"}, warnings);
-    m.kd = colour_or_texture(f, "kd", rgb(0.0f), base_dir, m.kd_texture, warnings);
-    m.ks = colour_or_texture(f, "ks", rgb(1.0f), base_dir, m.ks_texture, warnings);
+    m.kd = colour_or_texture(f, "kd", rgb(0.0f), base_dir, images, m.kd_texture, warnings);
+    m.ks = colour_or_texture(f, "ks", rgb(1.0f), base_dir, images, m.ks_texture, warnings);
     m.model = parse_microfacet(f, m);
   } else {
     f.warn_unknown_keys({"model", "ka", "kd", "ks", "emission", "alpha_x", "alpha_y", "tangent", "exponent"}, warnings);
-    m.kd = colour_or_texture(f, "kd", rgb(0.5f), base_dir, m.kd_texture, warnings);
-    m.ks = colour_or_texture(f, "ks", rgb(0.2f), base_dir, m.ks_texture, warnings);
+    m.kd = colour_or_texture(f, "kd", rgb(0.5f), base_dir, images, m.kd_texture, warnings);
+    m.ks = colour_or_texture(f, "ks", rgb(0.2f), base_dir, images, m.ks_texture, warnings);
     Ward w;
     if (auto v = f.find("alpha_x")) w.alpha_x = float(v->number_in(0.0, 1.0));
     if (auto v = f.find("alpha_y")) w.alpha_y = float(v->number_in(0.0, 1.0));

@@ -8,7 +8,8 @@
 #include "material.h"
 
 namespace lumen {
-// `base_dir` resolves relative texture paths.
+// `base_dir` resolves relative texture paths; `images` holds the images a texture may name as
+// {"$image": k} (texture.h).
 Material parse_material(const std::string& name, const JsonField& f, std::vector<std::string>& warnings,
-                        const std::string& base_dir = ".");
+                        const std::string& base_dir = ".", const ImageTable& images = {});
 }  // namespace lumen

@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <cstdio>
 #include <sstream>
 
 #include <unistd.h>
 
 #include "errors.h"
+#include "gltf_loader.h"
 #include "json_reader.h"
 #include "light_loader.h"
 #include "material_loader.h"
@@ -54,12 +56,32 @@ void validate_render_settings(const RenderSettings& r, const std::string& source
 
 namespace {
 
+// A glTF file as a scene: its translation (gltf_loader.h) loaded as any scene document is, the
+// glTF's own warnings first.
+Scene load_gltf(const std::string& path) {
+  GltfDocument g = read_gltf(path);
+  try {
+    Scene s = load_scene(g.scene, path, fs::path(path).parent_path().string(), g.arrays, g.images);
+    s.warnings.insert(s.warnings.begin(), g.warnings.begin(), g.warnings.end());
+    return s;
+  } catch (const SceneError& e) {
+    // A value beyond lumen's range: named by its glTF node and primitive, not by objects[k] of
+    // the translation.
+    std::string msg = e.what();
+    std::smatch m;
+    if (std::regex_search(msg, m, std::regex(R"(objects\[(\d+)\])")))
+      msg.replace(size_t(m.position()), size_t(m.length()), g.scene["objects"][std::stoul(m[1])]["name"].get<std::string>());
+    throw SceneError(msg);
+  }
+}
+
 std::string json_number(double x) { return nlohmann::json(x).dump(); }
 
 struct Loader {
   const std::string& source;
   fs::path base_dir;
   const ArrayTable& arrays;
+  const ImageTable& images;
   Scene scene;
   std::map<std::string, std::shared_ptr<Mesh>> mesh_cache;
   std::map<std::string, int> material_index;
@@ -175,11 +197,41 @@ struct Loader {
     return mesh;
   }
 
+  // A glTF file as an object: its meshes with their materials, placed by the object's transform
+  // (its camera and lights are not used).
+  void gltf_object(const JsonField& f) {
+    f.warn_unknown_keys({"type", "file", "transform", "shading", "name"}, scene.warnings);
+    if (auto v = f.find("name")) v->string();
+    JsonField file = f.at("file");
+    fs::path p = file.string();
+    if (p.is_relative()) p = base_dir / p;
+    const mat4 placement = f.has("transform") ? parse_transform(f.at("transform"), scene.warnings) : mat4(1.0f);
+    std::optional<ShadingMode> shading;
+    if (auto v = f.find("shading")) shading = parse_shading_mode(v->one_of({"phong", "gouraud", "flat"}), v->path());
+    Scene part;
+    try {
+      part = load_gltf(p.lexically_normal().string());
+    } catch (const SceneError& e) {
+      throw SceneError(file.source_prefix() + ": " + e.what());
+    }
+    scene.warnings.insert(scene.warnings.end(), part.warnings.begin(), part.warnings.end());
+    const int first_material = int(scene.materials.size());
+    scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
+    for (Object& o : part.objects) {
+      o.where = f.path() + ": " + o.where;
+      o.material += first_material;
+      o.world_from_model = placement * o.world_from_model;
+      if (shading) o.shading = shading;
+      scene.objects.push_back(std::move(o));
+    }
+  }
+
   void object(const JsonField& f) {
     Object o;
     o.where = f.path();
+    if (f.at("type").json() == "gltf") return gltf_object(f);
     if (auto v = f.find("name")) v->string();
-    std::string type = f.at("type").one_of({"mesh", "sphere", "rectangle", "box"});
+    std::string type = f.at("type").one_of({"mesh", "sphere", "rectangle", "box", "gltf"});
     std::vector<const char*> common = {"type", "material", "transform", "two_sided", "name"};
     JsonField mat = f.at("material");
     auto it = material_index.find(mat.string());
@@ -273,7 +325,7 @@ struct Loader {
     if (auto mats = root.find("materials")) {
       for (const std::string& name : mats->keys()) {
         material_index[name] = int(scene.materials.size());
-        scene.materials.push_back(parse_material(name, mats->at(name.c_str()), scene.warnings, base_dir.string()));
+        scene.materials.push_back(parse_material(name, mats->at(name.c_str()), scene.warnings, base_dir.string(), images));
       }
     }
     JsonField objs = root.at("objects");
@@ -292,8 +344,8 @@ struct Loader {
 }  // namespace
 
 Scene load_scene(const nlohmann::json& doc, const std::string& source, const std::string& base_dir,
-                 const ArrayTable& arrays) {
-  Loader loader{source, fs::path(base_dir.empty() ? "." : base_dir), arrays, Scene{}, {}, {}};
+                 const ArrayTable& arrays, const ImageTable& images) {
+  Loader loader{source, fs::path(base_dir.empty() ? "." : base_dir), arrays, images, Scene{}, {}, {}};
   loader.scene.source = source;
   loader.load(doc);
   return std::move(loader.scene);
@@ -303,6 +355,7 @@ Scene load_scene_file(const std::string& path) {
   if (fs::is_directory(path)) throw SceneError(path + ": is a folder, not a scene file");
   std::error_code ec;
   if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) throw SceneError(path + ": is not a regular file");
+  if (is_gltf_path(path)) return load_gltf(path);
   std::ifstream in(path);
   if (!in) throw SceneError(path + ": cannot open the scene file");
   nlohmann::json doc;

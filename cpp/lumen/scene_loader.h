@@ -1,5 +1,6 @@
-// Scene files (JSON, version 1; docs/scene-format.md) → a validated Scene. Every bad value is a
-// SceneError naming the source and the JSON path; unknown keys become warnings.
+// Scene files (JSON, version 1; docs/scene-format.md, or glTF 2.0: docs/gltf.md) → a validated
+// Scene. Every bad value is a SceneError naming the source and the JSON path; unknown keys become
+// warnings.
 #pragma once
 #include <string>
 #include <vector>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scene.h"
+#include "texture.h"
 
 namespace lumen {
 
@@ -18,10 +20,12 @@ struct NumericArray {
 };
 using ArrayTable = std::vector<NumericArray>;
 
+// A JSON scene, or a glTF file (.gltf, .glb) as a whole scene.
 Scene load_scene_file(const std::string& path);
-// `base_dir` resolves relative mesh paths; `source` names the document in messages.
+// `base_dir` resolves relative mesh paths; `source` names the document in messages; `arrays`
+// and `images` hold what the document refers to as {"$array": k} and {"$image": k}.
 Scene load_scene(const nlohmann::json& doc, const std::string& source, const std::string& base_dir,
-                 const ArrayTable& arrays = {});
+                 const ArrayTable& arrays = {}, const ImageTable& images = {});
 
 // Limits shared by the loader and by command-line / Python overrides.
 inline constexpr int kMaxImageSide = 32768;

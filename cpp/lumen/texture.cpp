@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 
 #include <stb_image.h>
 
@@ -57,29 +59,39 @@ std::shared_ptr<Texture> load_texture(const std::string& path, const std::string
   if (!std::ifstream(path).good()) throw SceneError(where + ": cannot open the texture \"" + path + "\"");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(where + ": \"" + path + "\" is not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return decode_texture(bytes, path, where, srgb);
+}
+
+std::shared_ptr<Texture> decode_texture(const std::vector<unsigned char>& bytes, const std::string& name,
+                                        const std::string& where, bool srgb) {
   {  // PNG or JPEG by their signatures (stb would also take other formats, whatever the name)
     unsigned char magic[8] = {0};
-    std::ifstream(path, std::ios::binary).read(reinterpret_cast<char*>(magic), 8);
+    std::copy_n(bytes.begin(), std::min<size_t>(8, bytes.size()), magic);
     const bool png = magic[0] == 0x89 && magic[1] == 'P' && magic[2] == 'N' && magic[3] == 'G';
     const bool jpeg = magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF;
     if (!png && !jpeg)
-      throw SceneError(where + ": \"" + path + "\" does not decode as an image: not a PNG or JPEG file");
+      throw SceneError(where + ": \"" + name + "\" does not decode as an image: not a PNG or JPEG file");
   }
+  if (bytes.size() > size_t(std::numeric_limits<int>::max()))
+    throw SceneError(where + ": \"" + name + "\" is larger than 2 GB");
+  const int size = int(bytes.size());
   int w = 0, h = 0, n = 0;
-  if (!stbi_info(path.c_str(), &w, &h, &n))
-    throw SceneError(where + ": \"" + path + "\" does not decode as an image: " +
+  if (!stbi_info_from_memory(bytes.data(), size, &w, &h, &n))
+    throw SceneError(where + ": \"" + name + "\" does not decode as an image: " +
                      (stbi_failure_reason() ? stbi_failure_reason() : "unknown"));
   if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
-    throw SceneError(where + ": \"" + path + "\": image size " + std::to_string(w) + "x" + std::to_string(h) +
+    throw SceneError(where + ": \"" + name + "\": image size " + std::to_string(w) + "x" + std::to_string(h) +
                      " out of range (each side 1 to 16384)");
-  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  unsigned char* data = stbi_load_from_memory(bytes.data(), size, &w, &h, &n, 3);
   if (!data) {
     const char* why = stbi_failure_reason();
-    throw SceneError(where + ": \"" + path + "\" does not decode as an image (PNG or JPEG): " + (why ? why : "unknown"));
+    throw SceneError(where + ": \"" + name + "\" does not decode as an image (PNG or JPEG): " + (why ? why : "unknown"));
   }
   if (w <= 0 || h <= 0 || w > 16384 || h > 16384) {
     stbi_image_free(data);
-    throw SceneError(where + ": \"" + path + "\": image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range");
+    throw SceneError(where + ": \"" + name + "\": image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range");
   }
   auto t = std::make_shared<Texture>(make_texture(w, h, data, srgb));
   stbi_image_free(data);

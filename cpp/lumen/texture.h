@@ -33,5 +33,16 @@ struct Texture {
 Texture make_texture(int width, int height, const unsigned char* rgb8, bool srgb);
 // Throws SceneError naming `where` when the file is missing or does not decode.
 std::shared_ptr<Texture> load_texture(const std::string& path, const std::string& where, bool srgb);
+// From an encoded PNG or JPEG in memory; `name` says where the bytes come from, in messages.
+std::shared_ptr<Texture> decode_texture(const std::vector<unsigned char>& bytes, const std::string& name,
+                                        const std::string& where, bool srgb);
+
+// Encoded images handed over beside a scene document (those embedded in a glTF file), referenced
+// from a texture as {"$image": index} in place of a file name.
+struct EncodedImage {
+  std::string name;                  // for messages: "x.glb: images[0]"
+  std::vector<unsigned char> bytes;  // PNG or JPEG
+};
+using ImageTable = std::vector<EncodedImage>;
 
 }  // namespace lumen
