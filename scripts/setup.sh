@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Installs everything lumen_cpp needs on a fresh Debian 12 or 13 machine (as root, or with sudo):
-# the Debian packages (compilers, Embree, GLM, ...), a virtual environment in .venv, and the
-# package built from this checkout (the Python module lumen_cpp and the `lumen` binary in
+# the Debian packages (compilers, Embree, GLM, tinygltf, ...), a virtual environment in .venv,
+# and the package built from this checkout (the Python module lumen_cpp and the `lumen` binary in
 # .venv/bin). Re-running it rebuilds incrementally (build/setup keeps the CMake build).
 #   bash scripts/setup.sh          # to render
-#   bash scripts/setup.sh --test   # also the test tools and the C++ unit tests
+#   bash scripts/setup.sh --test   # also the test tools (pytest, trimesh, Dask) and the C++ unit tests
 #   bash scripts/setup.sh --peer   # also the OpenGL peer (Mesa llvmpipe through moderngl) for
 #                                  # python -m lumen_cpp bench --peer
 set -euo pipefail
@@ -24,7 +24,7 @@ sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 
 packages=(build-essential cmake ninja-build pkg-config python3-dev python3-venv
-          libembree-dev libglm-dev nlohmann-json3-dev libtinyobjloader-dev libstb-dev
+          libembree-dev libglm-dev nlohmann-json3-dev libtinyobjloader-dev libtinygltf-dev libstb-dev
           libcli11-dev libtbb-dev)
 [ "$with_tests" = 1 ] && packages+=(libgtest-dev)
 [ "$with_peer" = 1 ] && packages+=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
@@ -44,7 +44,7 @@ if [ ! -x .venv/bin/python ]; then
 fi
 pip=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 "${pip[@]}" "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24"
-[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7"
+[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "trimesh>=4" "dask[distributed]>=2024.1"
 [ "$with_peer" = 1 ] && "${pip[@]}" moderngl glcontext
 
 # No build isolation and a fixed build folder: a second run only recompiles what changed.

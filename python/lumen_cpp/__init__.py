@@ -17,10 +17,12 @@ import numpy as np
 
 from . import _core
 from ._core import ImageWriteError, RenderCancelled, Scene
+from .batch import render_many
+from .trimesh_io import from_trimesh
 
 __version__ = "0.1.0"
 __all__ = ["Scene", "load_scene", "render", "save_image", "brdf", "ImageWriteError", "RenderCancelled",
-           "__version__"]
+           "render_many", "from_trimesh", "__version__"]
 
 
 def load_scene(path_or_dict: str | os.PathLike | Mapping[str, Any], base_dir: str | os.PathLike | None = None) -> Scene:
