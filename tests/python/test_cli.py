@@ -94,6 +94,17 @@ def test_binary_module_and_api_give_the_same_image(scene_file, tmp_path):
     assert_identical(a, d, "binary vs lumen_cpp.render(dict)")
 
 
+def test_binary_and_module_take_gltf(tmp_path):
+    from test_gltf import build
+
+    path = build(tmp_path).write(tmp_path / "scene.glb")
+    a, r = run_binary(path, tmp_path / "a.npy", "--width", "48", "--height", "32")
+    b, _ = run_module(path, tmp_path / "b.npy", "--width", "48", "--height", "32")
+    assert_identical(a, lumen_cpp.render(path, width=48, height=32), "binary vs lumen_cpp.render(glb)")
+    assert_identical(a, b, "binary vs python -m")
+    assert a.max() > 0.05 and "warning" not in r.stderr
+
+
 def test_png_output_is_the_same_from_binary_and_module(scene_file, tmp_path):
     run_binary_png = run([LUMEN, str(scene_file), "-o", str(tmp_path / "a.png")])
     assert run_binary_png.returncode == 0, run_binary_png.stderr

@@ -387,3 +387,12 @@ def test_a_json_scene_names_its_gltf_object_in_errors(tmp_path):
     path.write_text(json.dumps(scene))
     with pytest.raises(ValueError, match=r"scene\.json: objects\[0\]\.file: "):
         lumen_cpp.load_scene(path)
+
+
+def test_values_beyond_lumens_range_name_the_gltf_node(tmp_path):
+    b = GltfBuilder()
+    b.add_node(mesh=b.add_mesh(TETRA_P * np.float32(1e20), TETRA_I))
+    b.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}]
+    b.add_node(camera=0, translation=[0, 0, 5])
+    msg = error_of(b.write(tmp_path / "huge.glb"))
+    assert msg == f"{tmp_path / 'huge.glb'}: nodes[0] meshes[0].primitives[0].vertices[0]: not a finite number of magnitude ≤ 1e15"
