@@ -1,6 +1,7 @@
 #include "gltf_loader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -41,7 +42,8 @@ bool keep_encoded_image(tinygltf::Image* image, int, std::string*, std::string*,
 }
 
 // One component of an accessor element (little-endian, as glTF stores it), with normalised
-// integers mapped to [0, 1] or [−1, 1] (glTF 2.0, §3.11 "Animations"/§3.6.2.4 normalised data).
+// integers mapped to [0, 1] or [−1, 1] as glTF 2.0 §3.11 gives it: max(c/127, −1), c/255,
+// max(c/32767, −1), c/65535.
 double read_component(const unsigned char* p, int type, bool normalized) {
   auto load = [p](auto v) {
     std::memcpy(&v, p, sizeof v);
@@ -162,7 +164,8 @@ struct Translator {
       if (view.byteStride != 0) stride = view.byteStride;
       if (stride < element_bytes)
         fail(indexed("bufferViews", size_t(acc.bufferView)) + ".byteStride",
-             std::to_string(stride) + " is less than an element of " + aw + " (" + std::to_string(element_bytes) + " bytes)");
+             std::to_string(stride) + " is less than an element of " + aw + " (" + std::to_string(element_bytes) +
+                 " bytes)");
       if (acc.count > 0 && (acc.byteOffset > length || element_bytes > length - acc.byteOffset ||
                             acc.count - 1 > (length - acc.byteOffset - element_bytes) / stride))
         fail(aw, std::to_string(acc.count) + " elements of " + std::to_string(element_bytes) + " bytes from byte " +
@@ -201,8 +204,8 @@ struct Translator {
         fail(iw, "indices must be unsigned integers, got component type " + std::to_string(type));
       for (size_t i = 0; i < idx.values.size(); ++i) {
         if (idx.values[i] >= double(vertex_count))
-          fail(iw, "element " + std::to_string(i) + " is vertex " + std::to_string(uint64_t(idx.values[i])) + ", out of range (POSITION has " +
-                       std::to_string(vertex_count) + " vertices)");
+          fail(iw, "element " + std::to_string(i) + " is vertex " + std::to_string(uint64_t(idx.values[i])) +
+                       ", out of range (POSITION has " + std::to_string(vertex_count) + " vertices)");
         ids.push_back(uint32_t(idx.values[i]));
       }
     } else {
@@ -236,7 +239,10 @@ struct Translator {
       warn(where, "mode " + std::to_string(mode) + " (points or lines) is not supported: not drawn");
       return result;
     }
-    auto attribute = [&](const char* name) { auto it = prim.attributes.find(name); return it == prim.attributes.end() ? -1 : it->second; };
+    auto attribute = [&](const char* name) {
+      auto it = prim.attributes.find(name);
+      return it == prim.attributes.end() ? -1 : it->second;
+    };
     if (attribute("POSITION") < 0) {
       warn(where, "has no POSITION attribute: not drawn");
       return result;
@@ -260,18 +266,20 @@ struct Translator {
       result.bounds.add(dvec3(positions.values[3 * i], positions.values[3 * i + 1], positions.values[3 * i + 2]));
     if (normals.rows == 0) {
       // No normals: flat ones (glTF 2.0, §3.7.2.1), each triangle with vertices of its own.
-      NumericArray flat_p{corners.size(), 3, {}}, flat_n{corners.size(), 3, {}}, flat_uv{uvs.rows ? corners.size() : 0, 2, {}};
+      NumericArray flat_p{corners.size(), 3, {}}, flat_n{corners.size(), 3, {}};
+      NumericArray flat_uv{uvs.rows ? corners.size() : 0, 2, {}};
+      const std::vector<double>& xyz = positions.values;
       for (size_t t = 0; t + 2 < corners.size(); t += 3) {
         dvec3 v[3];
-        for (int k = 0; k < 3; ++k) v[k] = dvec3(positions.values[3 * corners[t + k]], positions.values[3 * corners[t + k] + 1],
-                                                 positions.values[3 * corners[t + k] + 2]);
+        for (int k = 0; k < 3; ++k) v[k] = dvec3(xyz[3 * corners[t + k]], xyz[3 * corners[t + k] + 1], xyz[3 * corners[t + k] + 2]);
         dvec3 face = glm::cross(v[1] - v[0], v[2] - v[0]);
         double len = glm::length(face);
         face = len > 0.0 ? face / len : dvec3(0.0);  // zero: lumen falls back to the face normal
         for (int k = 0; k < 3; ++k) {
           flat_p.values.insert(flat_p.values.end(), {v[k].x, v[k].y, v[k].z});
           flat_n.values.insert(flat_n.values.end(), {face.x, face.y, face.z});
-          if (uvs.rows) flat_uv.values.insert(flat_uv.values.end(), {uvs.values[2 * corners[t + k]], uvs.values[2 * corners[t + k] + 1]});
+          if (uvs.rows)
+            flat_uv.values.insert(flat_uv.values.end(), {uvs.values[2 * corners[t + k]], uvs.values[2 * corners[t + k] + 1]});
           corners[t + k] = uint32_t(t + k);
         }
       }
@@ -326,7 +334,8 @@ struct Translator {
       const tinygltf::Sampler& s = element(model.samplers, tex.sampler, "samplers", tw + ".sampler");
       const std::string sw = indexed("samplers", size_t(tex.sampler));
       if (s.wrapS != s.wrapT) warn(sw, "wrapS and wrapT differ: lumen uses wrapS for both");
-      if (s.wrapS == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) warn(sw + ".wrapS", "MIRRORED_REPEAT is not supported: REPEAT is used");
+      if (s.wrapS == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT)
+        warn(sw + ".wrapS", "MIRRORED_REPEAT is not supported: REPEAT is used");
       if (s.wrapS == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) t["wrap"] = "clamp";
       if (s.minFilter == TINYGLTF_TEXTURE_FILTER_NEAREST) t["filter"] = "nearest";
       if (s.minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR) t["filter"] = "bilinear";
@@ -356,7 +365,8 @@ struct Translator {
     const tinygltf::PbrMetallicRoughness& pbr = mat.pbrMetallicRoughness;
     if (pbr.baseColorFactor.size() != 4) fail(pw + ".baseColorFactor", "must hold 4 numbers");
     dvec3 base;
-    for (int c = 0; c < 3; ++c) base[c] = unit_factor(pbr.baseColorFactor[size_t(c)], pw + indexed(".baseColorFactor", size_t(c)));
+    for (int c = 0; c < 3; ++c)
+      base[c] = unit_factor(pbr.baseColorFactor[size_t(c)], pw + indexed(".baseColorFactor", size_t(c)));
     const double metallic = unit_factor(pbr.metallicFactor, pw + ".metallicFactor");
     const double roughness = unit_factor(pbr.roughnessFactor, pw + ".roughnessFactor");
     const dvec3 kd = (1.0 - metallic) * base, f0 = glm::mix(dvec3(0.04), base, metallic);
@@ -374,7 +384,8 @@ struct Translator {
       json t = base_colour_texture(pbr.baseColorTexture, kd, pw + ".baseColorTexture");
       if (!t.is_null()) m["kd"] = t;
       if (!t.is_null() && metallic > 0.0)
-        warn(pw + ".baseColorTexture", "colours the diffuse part only: F0 = lerp(0.04, baseColorFactor, metallic) does not follow it");
+        warn(pw + ".baseColorTexture",
+             "colours the diffuse part only: F0 = lerp(0.04, baseColorFactor, metallic) does not follow it");
     }
     dvec3 emission(0.0);
     for (size_t c = 0; c < std::min<size_t>(3, mat.emissiveFactor.size()); ++c)
@@ -387,7 +398,8 @@ struct Translator {
       emission *= s;
     }
     if (emission != dvec3(0.0)) m["emission"] = vec3_json(emission);
-    for (const auto& [name, used] : {std::pair<const char*, bool>{"metallicRoughnessTexture", pbr.metallicRoughnessTexture.index >= 0},
+    for (const auto& [name, used] : {std::pair<const char*, bool>{"metallicRoughnessTexture",
+                                                                   pbr.metallicRoughnessTexture.index >= 0},
                                      {"normalTexture", mat.normalTexture.index >= 0},
                                      {"occlusionTexture", mat.occlusionTexture.index >= 0},
                                      {"emissiveTexture", mat.emissiveTexture.index >= 0}})
@@ -413,7 +425,8 @@ struct Translator {
       return !v.empty();
     };
     dmat4 t(1.0), r(1.0), s(1.0);
-    if (numbers(node.translation, 3, "translation")) t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
+    if (numbers(node.translation, 3, "translation"))
+      t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
     if (numbers(node.rotation, 4, "rotation")) {
       glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);  // stored x, y, z, w
       if (!(glm::length(q) > 0.0)) fail(where + ".rotation", "must not be the zero quaternion");
@@ -437,7 +450,8 @@ struct Translator {
     if (!l.color.empty()) {
       if (l.color.size() != 3) fail(lw + ".color", "must hold 3 numbers");
       for (int c = 0; c < 3; ++c)
-        if (!(l.color[size_t(c)] >= 0.0)) fail(lw + indexed(".color", size_t(c)), "must be ≥ 0, got " + show(l.color[size_t(c)]));
+        if (!(l.color[size_t(c)] >= 0.0))
+          fail(lw + indexed(".color", size_t(c)), "must be ≥ 0, got " + show(l.color[size_t(c)]));
       colour = dvec3(l.color[0], l.color[1], l.color[2]);
     }
     if (!(l.intensity >= 0.0)) fail(lw + ".intensity", "must be ≥ 0, got " + show(l.intensity));
@@ -447,11 +461,13 @@ struct Translator {
     // Candela → intensity and lux → irradiance one to one (docs/gltf.md).
     const json value = vec3_json(colour * l.intensity);
     if (l.type == "point") return {{"type", "point"}, {"position", vec3_json(position)}, {"intensity", value}};
-    if (l.type == "directional") return {{"type", "directional"}, {"direction", vec3_json(direction)}, {"irradiance", value}};
+    if (l.type == "directional")
+      return {{"type", "directional"}, {"direction", vec3_json(direction)}, {"irradiance", value}};
     if (l.type != "spot") fail(lw + ".type", "unknown light type \"" + l.type + "\" (expected point, spot or directional)");
     const double inner = l.spot.innerConeAngle, outer = l.spot.outerConeAngle;
     if (!(outer > 0.0 && outer <= kPi / 2)) fail(lw + ".spot.outerConeAngle", "must be in (0, π/2], got " + show(outer));
-    if (!(inner >= 0.0 && inner < outer)) fail(lw + ".spot.innerConeAngle", "must be in [0, outerConeAngle), got " + show(inner));
+    if (!(inner >= 0.0 && inner < outer))
+      fail(lw + ".spot.innerConeAngle", "must be in [0, outerConeAngle), got " + show(inner));
     return {{"type", "spot"}, {"position", vec3_json(position)}, {"direction", vec3_json(direction)}, {"intensity", value},
             {"cutoff_deg", outer * 180.0 / kPi}, {"exponent", warn_exponent(inner, outer)}};
   }
@@ -467,8 +483,10 @@ struct Translator {
     const tinygltf::PerspectiveCamera& p = c.perspective;
     if (!(p.yfov > 0.0 && p.yfov < kPi)) fail(cw + ".perspective.yfov", "must be in (0, π) radians, got " + show(p.yfov));
     if (!(p.znear > 0.0)) fail(cw + ".perspective.znear", "must be > 0, got " + show(p.znear));
-    if (!(p.zfar == 0.0 || p.zfar > p.znear)) fail(cw + ".perspective.zfar", "must be greater than znear, got " + show(p.zfar));
-    if (!(p.aspectRatio >= 0.0 && p.aspectRatio <= 1e4)) fail(cw + ".perspective.aspectRatio", "must be > 0, got " + show(p.aspectRatio));
+    if (!(p.zfar == 0.0 || p.zfar > p.znear))
+      fail(cw + ".perspective.zfar", "must be greater than znear, got " + show(p.zfar));
+    if (!(p.aspectRatio >= 0.0 && p.aspectRatio <= 1e4))
+      fail(cw + ".perspective.aspectRatio", "must be in (0, 1e4], got " + show(p.aspectRatio));
     const dvec3 eye(world[3]), forward = glm::normalize(dmat3(world) * dvec3(0, 0, -1));
     camera = {{"eye", vec3_json(eye)}, {"target", vec3_json(eye + forward)},
               {"up", vec3_json(glm::normalize(dmat3(world) * dvec3(0, 1, 0)))},
@@ -526,11 +544,13 @@ struct Translator {
       if (!supported.count(e)) {
         bool required = std::find(model.extensionsRequired.begin(), model.extensionsRequired.end(), e) !=
                         model.extensionsRequired.end();
-        warn("extensionsUsed", "\"" + e + "\" is not supported" + (required ? " (the file requires it): the scene may look wrong" : ": ignored"));
+        warn("extensionsUsed", "\"" + e + "\" is not supported" +
+                                   (required ? " (the file requires it): the scene may look wrong" : ": ignored"));
       }
     if (!model.animations.empty())
       warn("animations", std::to_string(model.animations.size()) + " animation(s) not supported: the scene is drawn at rest");
-    if (!model.skins.empty()) warn("skins", std::to_string(model.skins.size()) + " skin(s) not supported: meshes are drawn in their bind pose");
+    if (!model.skins.empty())
+      warn("skins", std::to_string(model.skins.size()) + " skin(s) not supported: meshes are drawn in their bind pose");
   }
 
   // Without a camera in the file: the bounding sphere of the scene, seen from +z (the front of a
@@ -572,7 +592,8 @@ struct Translator {
       const dvec3 eye(camera["eye"][0].get<double>(), camera["eye"][1].get<double>(), camera["eye"][2].get<double>());
       double reach = 1.0;
       if (!world_bounds.empty())
-        reach = glm::length(eye - 0.5 * (world_bounds.lo + world_bounds.hi)) + glm::length(world_bounds.hi - world_bounds.lo);
+        reach = glm::length(eye - 0.5 * (world_bounds.lo + world_bounds.hi)) +
+                glm::length(world_bounds.hi - world_bounds.lo);
       camera["far"] = std::max(2.0 * reach, 2.0 * camera["near"].get<double>());
     }
     out.scene["camera"] = camera;
@@ -581,7 +602,10 @@ struct Translator {
     // Lambertian surface facing the camera shows its base colour (kd/π · π).
     if (out.scene["lights"].empty()) {
       dvec3 eye, target;
-      for (int c = 0; c < 3; ++c) eye[c] = camera["eye"][size_t(c)].get<double>(), target[c] = camera["target"][size_t(c)].get<double>();
+      for (int c = 0; c < 3; ++c) {
+        eye[c] = camera["eye"][size_t(c)].get<double>();
+        target[c] = camera["target"][size_t(c)].get<double>();
+      }
       out.scene["lights"].push_back({{"type", "directional"}, {"direction", vec3_json(target - eye)}, {"irradiance", kPi},
                                      {"name", "default light (the file has none)"}});
     }
@@ -620,7 +644,7 @@ GltfDocument read_gltf(const std::string& path) {
     for (const std::string& l : lines(err)) why += (why.empty() ? "" : "; ") + l;
     throw SceneError(path + ": not a valid glTF file: " + (why.empty() ? "tinygltf could not read it" : why));
   }
-  Translator t{path, model, {}, {}, {}, {}, {}, {}, 512, 512};
+  Translator t{path, model};
   for (const std::string& l : lines(warn)) t.out.warnings.push_back(path + ": " + l);
   if (model.asset.version.rfind("2.", 0) != 0)
     throw SceneError(path + ": asset.version: \"" + model.asset.version + "\" is not glTF 2.x");

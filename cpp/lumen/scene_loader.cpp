@@ -69,8 +69,9 @@ Scene load_gltf(const std::string& path) {
     // the translation.
     std::string msg = e.what();
     std::smatch m;
-    if (std::regex_search(msg, m, std::regex(R"(objects\[(\d+)\])")))
-      msg.replace(size_t(m.position()), size_t(m.length()), g.scene["objects"][std::stoul(m[1])]["name"].get<std::string>());
+    const nlohmann::json& objects = g.scene["objects"];
+    if (std::regex_search(msg, m, std::regex(R"(objects\[(\d+)\])")) && std::stoul(m[1]) < objects.size())
+      msg.replace(size_t(m.position()), size_t(m.length()), objects[std::stoul(m[1])]["name"].get<std::string>());
     throw SceneError(msg);
   }
 }
@@ -218,7 +219,7 @@ struct Loader {
     const int first_material = int(scene.materials.size());
     scene.materials.insert(scene.materials.end(), part.materials.begin(), part.materials.end());
     for (Object& o : part.objects) {
-      o.where = f.path() + ": " + o.where;
+      o.where = f.path();
       o.material += first_material;
       o.world_from_model = placement * o.world_from_model;
       if (shading) o.shading = shading;
@@ -227,9 +228,9 @@ struct Loader {
   }
 
   void object(const JsonField& f) {
+    if (f.at("type").json() == "gltf") return gltf_object(f);
     Object o;
     o.where = f.path();
-    if (f.at("type").json() == "gltf") return gltf_object(f);
     if (auto v = f.find("name")) v->string();
     std::string type = f.at("type").one_of({"mesh", "sphere", "rectangle", "box", "gltf"});
     std::vector<const char*> common = {"type", "material", "transform", "two_sided", "name"};
