@@ -70,6 +70,7 @@ add_library(lumen_core STATIC
   cpp/lumen/spectral/sampling.cpp
   cpp/lumen/spectral/tables.cpp
   cpp/lumen/texture.cpp
+  cpp/lumen/tone_map.cpp
   cpp/lumen/transform.cpp
   cpp/lumen/vertex_stage.cpp
 )
