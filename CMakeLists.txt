@@ -43,8 +43,10 @@ if(STB_INCLUDE_DIR AND STB_LIBRARY)
   set(STB_FOUND TRUE)
 endif()
 lumen_require(STB_FOUND libstb-dev "stb (PNG output)")
+find_package(OpenEXR CONFIG QUIET)  # 3.1 on Debian 12; the C++ API (Imf::OutputFile) is stable
+lumen_require(OpenEXR_FOUND libopenexr-dev "OpenEXR (EXR output)")
 find_package(Threads REQUIRED)
-message(STATUS "lumen_cpp: Embree ${embree_VERSION} (API ${LUMEN_EMBREE_MAJOR})")
+message(STATUS "lumen_cpp: Embree ${embree_VERSION} (API ${LUMEN_EMBREE_MAJOR}), OpenEXR ${OpenEXR_VERSION}")
 
 # --- the core library: knows nothing of Python -------------------------------------------------
 add_library(lumen_core STATIC
@@ -79,7 +81,7 @@ target_compile_definitions(lumen_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPE
                            PRIVATE LUMEN_EMBREE_MAJOR=${LUMEN_EMBREE_MAJOR})
 target_link_libraries(lumen_core PUBLIC glm::glm Threads::Threads
                       PRIVATE embree nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
-                              ${STB_LIBRARY})
+                              OpenEXR::OpenEXR ${STB_LIBRARY})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lumen_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
   # The images do not depend on the instruction set: no fused multiply-adds contracted from
@@ -118,7 +120,7 @@ if(LUMEN_BUILD_TESTS)
   lumen_require(GTest_FOUND libgtest-dev "GoogleTest (C++ unit tests)")
   file(GLOB LUMEN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/test_*.cpp)
   add_executable(lumen_tests ${LUMEN_TEST_SOURCES})
-  target_link_libraries(lumen_tests PRIVATE lumen_core GTest::gtest GTest::gtest_main ${STB_LIBRARY})
+  target_link_libraries(lumen_tests PRIVATE lumen_core GTest::gtest GTest::gtest_main OpenEXR::OpenEXR ${STB_LIBRARY})
   target_include_directories(lumen_tests PRIVATE ${STB_INCLUDE_DIR})
   target_compile_definitions(lumen_tests PRIVATE
     LUMEN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" LUMEN_BINARY="$<TARGET_FILE:lumen>")

@@ -25,7 +25,7 @@ if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 
 packages=(build-essential cmake ninja-build pkg-config python3-dev python3-venv
           libembree-dev libglm-dev nlohmann-json3-dev libtinyobjloader-dev libstb-dev
-          libcli11-dev libtbb-dev)
+          libcli11-dev libtbb-dev libopenexr-dev)
 [ "$with_tests" = 1 ] && packages+=(libgtest-dev)
 [ "$with_peer" = 1 ] && packages+=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
 missing=()

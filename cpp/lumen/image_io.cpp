@@ -6,9 +6,15 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
-#include <vector>
+#include <utility>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfStandardAttributes.h>
 #include <stb_image_write.h>
 
 #include "errors.h"
@@ -23,13 +29,18 @@ uint8_t linear_to_srgb8(float c) {
   return uint8_t(std::lround(s * 255.0f));
 }
 
-static std::string lower_extension(const std::string& path) {
+ImageFormat image_format(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
+  if (ext == ".png") return ImageFormat::png;
+  if (ext == ".npy") return ImageFormat::npy;
+  if (ext == ".exr") return ImageFormat::exr;
+  throw std::invalid_argument("cannot write \"" + path + "\": unknown image format \"" + ext +
+                              "\" (use .png, .npy or .exr)");
 }
 
 // Writes through `write(tmp_path)`, then renames onto `path`, so a failed write leaves no file.
+// `write` returns false (errno says why) or throws.
 template <class Write>
 static void write_atomically(const std::string& path, Write&& write) {
   fs::path target(path);
@@ -38,13 +49,17 @@ static void write_atomically(const std::string& path, Write&& write) {
     throw ImageWriteError("cannot write \"" + path + "\": folder \"" + dir.string() + "\" does not exist");
   fs::path tmp = dir / ("." + target.filename().string() + ".part");
   errno = 0;
-  if (!write(tmp.string())) {
-    std::string why = errno ? std::strerror(errno) : "write failed";
-    std::error_code ec;
+  std::string why;
+  try {
+    if (!write(tmp.string())) why = errno ? std::strerror(errno) : "write failed";
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+  std::error_code ec;
+  if (!why.empty()) {
     fs::remove(tmp, ec);
     throw ImageWriteError("cannot write \"" + path + "\": " + why);
   }
-  std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
@@ -52,12 +67,32 @@ static void write_atomically(const std::string& path, Write&& write) {
   }
 }
 
-void save_png(const Image& image, const std::string& path) {
-  std::vector<uint8_t> bytes(image.pixels.size());
-  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = linear_to_srgb8(image.pixels[i]);
-  write_atomically(path, [&](const std::string& tmp) {
-    return stbi_write_png(tmp.c_str(), image.width, image.height, 3, bytes.data(), image.width * 3) != 0;
-  });
+// Writes the byte ranges one after the other to a new file; false (errno says why) on failure.
+static bool write_file(const std::string& path, std::initializer_list<std::pair<const void*, size_t>> parts) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return false;
+  bool ok = true;
+  for (auto [data, size] : parts) ok = ok && std::fwrite(data, 1, size, f) == size;
+  return (std::fclose(f) == 0) && ok;
+}
+
+std::vector<uint8_t> encode_png(const Image& image, const ToneMapping& t) {
+  std::vector<uint8_t> srgb(image.pixels.size());
+  for (size_t i = 0; i < srgb.size(); ++i) srgb[i] = linear_to_srgb8(tone_map(image.pixels[i], t));
+  std::vector<uint8_t> png;
+  auto append = [](void* out, void* data, int size) {
+    auto& bytes = *static_cast<std::vector<uint8_t>*>(out);
+    bytes.insert(bytes.end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+  };
+  if (!stbi_write_png_to_func(append, &png, image.width, image.height, 3, srgb.data(), image.width * 3))
+    throw ImageWriteError("cannot encode a " + std::to_string(image.width) + "x" +
+                          std::to_string(image.height) + " PNG");
+  return png;
+}
+
+void save_png(const Image& image, const std::string& path, const ToneMapping& t) {
+  std::vector<uint8_t> png = encode_png(image, t);
+  write_atomically(path, [&](const std::string& tmp) { return write_file(tmp, {{png.data(), png.size()}}); });
 }
 
 void save_npy(const Image& image, const std::string& path) {
@@ -68,34 +103,48 @@ void save_npy(const Image& image, const std::string& path) {
   size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header.push_back('\n');
+  const char magic[8] = {'\x93', 'N', 'U', 'M', 'P', 'Y', 1, 0};
+  const uint8_t length_le[2] = {uint8_t(header.size() & 0xff), uint8_t(header.size() >> 8)};
   write_atomically(path, [&](const std::string& tmp) {
-    FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) return false;
-    const char magic[8] = {'\x93', 'N', 'U', 'M', 'P', 'Y', 1, 0};
-    uint16_t len = uint16_t(header.size());
-    uint8_t len_le[2] = {uint8_t(len & 0xff), uint8_t(len >> 8)};
-    bool ok = std::fwrite(magic, 1, 8, f) == 8 && std::fwrite(len_le, 1, 2, f) == 2 &&
-              std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
-              std::fwrite(image.pixels.data(), sizeof(float), image.pixels.size(), f) == image.pixels.size();
-    ok = (std::fclose(f) == 0) && ok;
-    return ok;
+    return write_file(tmp, {{magic, 8}, {length_le, 2}, {header.data(), header.size()},
+                            {image.pixels.data(), image.pixels.size() * sizeof(float)}});
+  });
+}
+
+void save_exr(const Image& image, const std::string& path) {
+  Imf::Header header(image.width, image.height);  // data window (0, 0)–(w−1, h−1), row 0 at the top
+  header.compression() = Imf::ZIP_COMPRESSION;
+  Imf::addChromaticities(header, Imf::Chromaticities());  // its defaults: Rec. 709 primaries, D65
+  Imf::FrameBuffer frame;
+  const size_t x_stride = 3 * sizeof(float), y_stride = x_stride * size_t(image.width);
+  char* base = reinterpret_cast<char*>(const_cast<float*>(image.pixels.data()));  // only read
+  const char* names[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c) {
+    header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+    frame.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+  }
+  write_atomically(path, [&](const std::string& tmp) {
+    Imf::OutputFile file(tmp.c_str(), header);  // OpenEXR reports failures as exceptions
+    file.setFrameBuffer(frame);
+    file.writePixels(image.height);
+    return true;
   });
 }
 
 void check_output_path(const std::string& path) {
-  std::string ext = lower_extension(path);
-  if (ext != ".png" && ext != ".npy")
-    throw std::invalid_argument("cannot write \"" + path + "\": unknown image format \"" + ext +
-                                "\" (use .png or .npy)");
+  image_format(path);
   fs::path dir = fs::path(path).parent_path();
   if (!dir.empty() && !fs::is_directory(dir))
     throw ImageWriteError("cannot write \"" + path + "\": folder \"" + dir.string() + "\" does not exist");
 }
 
-void save_image(const Image& image, const std::string& path) {
+void save_image(const Image& image, const std::string& path, const ToneMapping& png) {
   check_output_path(path);
-  if (lower_extension(path) == ".png") save_png(image, path);
-  else save_npy(image, path);
+  switch (image_format(path)) {
+    case ImageFormat::png: return save_png(image, path, png);
+    case ImageFormat::npy: return save_npy(image, path);
+    case ImageFormat::exr: return save_exr(image, path);
+  }
 }
 
 }  // namespace lumen

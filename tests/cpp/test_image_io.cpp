@@ -1,5 +1,5 @@
-// Image output (image_io.h): the sRGB transfer curve, the NPY layout, PNG contents, and failures
-// that leave no file behind.
+// Image output (image_io.h): the sRGB transfer curve, the NPY layout, PNG contents (tone-mapped
+// too), EXR floats read back bit for bit through OpenEXR, and failures that leave no file behind.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +12,12 @@
 #include <string>
 #include <vector>
 
+#include <ImfChannelList.h>
+#include <ImfChromaticities.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStandardAttributes.h>
 #include <stb/stb_image.h>  // Debian's libstb (already linked through lumen_core)
 #include <unistd.h>
 
@@ -166,19 +172,101 @@ TEST_F(ImageIo, ExtensionChoosesTheFormat) {
   save_image(img, (dir_ / "a.png").string());
   save_image(img, (dir_ / "b.NPY").string());
   save_image(img, (dir_ / "c.PnG").string());
+  save_image(img, (dir_ / "d.EXR").string());
   EXPECT_EQ(read_all(dir_ / "a.png")[1], 'P');
   EXPECT_EQ(read_all(dir_ / "b.NPY")[1], 'N');
   EXPECT_EQ(read_all(dir_ / "c.PnG")[1], 'P');
+  const std::vector<unsigned char> exr_magic{0x76, 0x2f, 0x31, 0x01};  // OpenEXR's 20000630, little-endian
+  const std::vector<unsigned char> exr = read_all(dir_ / "d.EXR");
+  ASSERT_GE(exr.size(), 4u);
+  EXPECT_EQ(std::vector<unsigned char>(exr.begin(), exr.begin() + 4), exr_magic);
+  EXPECT_EQ(image_format("x.Exr"), ImageFormat::exr);
+  EXPECT_EQ(image_format("dir.png/x.npy"), ImageFormat::npy);
+}
+
+// The EXR holds the floats exactly: 0, values > 1, tiny and huge ones, negatives, ±inf and NaN,
+// as FLOAT R, G, B channels, row 0 at the top, with the sRGB chromaticities.
+TEST_F(ImageIo, ExrRoundTripsTheFloatsExactly) {
+  Image img;
+  img.width = 7;
+  img.height = 3;
+  const float special[] = {0.0f, 1.0f, 1.5f, 23.0f, 1e-30f, 3e38f, -0.25f, 1e-40f,
+                           std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
+  for (int i = 0; i < 7 * 3 * 3; ++i) img.pixels.push_back(i < 10 ? special[i] : float(i) * 0.37f);
+  const fs::path p = dir_ / "out.exr";
+  save_exr(img, p.string());
+  EXPECT_EQ(listing(), std::vector<std::string>{"out.exr"});
+
+  Imf::InputFile in(p.string().c_str());
+  const Imath::Box2i dw = in.header().dataWindow();
+  ASSERT_EQ(dw.min.x, 0);
+  ASSERT_EQ(dw.min.y, 0);
+  ASSERT_EQ(dw.max.x, 6);
+  ASSERT_EQ(dw.max.y, 2);
+  const char* names[3] = {"R", "G", "B"};
+  int channels = 0;
+  for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it, ++channels)
+    EXPECT_EQ(it.channel().type, Imf::FLOAT) << it.name();
+  EXPECT_EQ(channels, 3);
+  ASSERT_TRUE(Imf::hasChromaticities(in.header()));
+  EXPECT_EQ(Imf::chromaticities(in.header()).white, Imath::V2f(0.3127f, 0.3290f));  // D65
+  EXPECT_EQ(Imf::chromaticities(in.header()).red, Imath::V2f(0.64f, 0.33f));       // Rec. 709
+  std::vector<float> back(img.pixels.size(), -7.0f);
+  Imf::FrameBuffer frame;
+  for (int c = 0; c < 3; ++c)
+    frame.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(back.data() + c), 3 * sizeof(float),
+                                      3 * sizeof(float) * 7));
+  in.setFrameBuffer(frame);
+  in.readPixels(0, 2);
+  EXPECT_EQ(std::memcmp(back.data(), img.pixels.data(), back.size() * sizeof(float)), 0);
+  EXPECT_EQ(back[3], 23.0f);
+  EXPECT_EQ(back[5], 3e38f);
+  EXPECT_TRUE(std::isnan(back[9]));
+  EXPECT_EQ(back[7 * 3 * 3 - 1], 62.0f * 0.37f);  // the last pixel's blue, at the bottom right
+}
+
+// The PNG bytes in memory are the file's, and the tone curve reaches the pixels: 0.5 on the
+// display scale is 188 (see KeyValues).
+TEST_F(ImageIo, PngToneMapping) {
+  Image img;
+  img.width = 3;
+  img.height = 1;
+  img.pixels = {1.0f, 0.125f, 0.0f, 3.0f, 1e30f, std::numeric_limits<float>::quiet_NaN(), 0.5f, 0.18f, 7.0f};
+  struct Case { ToneMapping t; std::vector<int> expected; };
+  const Case cases[] = {
+      {{}, {255, 99, 0, 255, 255, 0, 188, 118, 255}},
+      {{0.0, ToneCurve::reinhard}, {188, 94, 0, 225, 255, 0, 156, 109, 240}},  // 1 → 1/2, 3 → 3/4
+      {{2.0, ToneCurve::clamp}, {255, 188, 0, 255, 255, 0, 255, 221, 255}},    // 0.125 · 4 = 1/2
+      {{-1.0, ToneCurve::clamp}, {188, 71, 0, 255, 255, 0, 137, 85, 255}},     // 1 / 2 = 1/2
+      {{0.0, ToneCurve::aces}, {232, 115, 0, 250, 255, 0, 206, 141, 255}},     // 1 → 0.8038
+  };
+  for (const Case& c : cases) {
+    const fs::path p = dir_ / "tm.png";
+    save_png(img, p.string(), c.t);
+    const std::vector<unsigned char> file = read_all(p);
+    const std::vector<uint8_t> memory = encode_png(img, c.t);
+    EXPECT_EQ(std::vector<uint8_t>(file.begin(), file.end()), memory);
+    int w = 0, h = 0, n = 0;
+    unsigned char* px = stbi_load_from_memory(memory.data(), int(memory.size()), &w, &h, &n, 3);
+    ASSERT_NE(px, nullptr);
+    ASSERT_EQ(w * h, 3);
+    for (int i = 0; i < 9; ++i) {
+      EXPECT_EQ(px[i], linear_to_srgb8(tone_map(img.pixels[i], c.t))) << tone_curve_name(c.t.curve) << " " << i;
+      EXPECT_EQ(px[i], c.expected[i]) << tone_curve_name(c.t.curve) << " exposure " << c.t.exposure << " " << i;
+    }
+    stbi_image_free(px);
+  }
 }
 
 TEST_F(ImageIo, MissingFolderThrowsAndLeavesNoFile) {
   Image img = test_image(2, 2);
   const fs::path missing = dir_ / "no" / "such" / "folder";
-  for (const char* name : {"x.png", "x.npy"}) {
+  for (const char* name : {"x.png", "x.npy", "x.exr"}) {
     const fs::path p = missing / name;
     try {
       if (p.extension() == ".png") save_png(img, p.string());
-      else save_npy(img, p.string());
+      else if (p.extension() == ".npy") save_npy(img, p.string());
+      else save_exr(img, p.string());
       ADD_FAILURE() << "no error for " << p;
     } catch (const ImageWriteError& e) {
       EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
@@ -192,7 +280,7 @@ TEST_F(ImageIo, MissingFolderThrowsAndLeavesNoFile) {
 
 TEST_F(ImageIo, UnknownExtensionThrowsAndLeavesNoFile) {
   Image img = test_image(2, 2);
-  for (const char* name : {"x.bmp", "x.exr", "x", "x.png.txt"}) {
+  for (const char* name : {"x.bmp", "x.tif", "x", "x.png.txt", "x.exr.gz"}) {
     try {
       save_image(img, (dir_ / name).string());
       ADD_FAILURE() << "no error for " << name;
@@ -211,6 +299,9 @@ TEST_F(ImageIo, RenameFailureLeavesNoTemporary) {
   fs::create_directory(dir_ / "taken.png" / "inside");  // a non-empty folder cannot be replaced
   EXPECT_THROW(save_png(img, (dir_ / "taken.png").string()), ImageWriteError);
   EXPECT_EQ(listing(), std::vector<std::string>{"taken.png"});
+  fs::create_directories(dir_ / "taken.exr" / "inside");
+  EXPECT_THROW(save_exr(img, (dir_ / "taken.exr").string()), ImageWriteError);
+  EXPECT_EQ(listing(), (std::vector<std::string>{"taken.exr", "taken.png"}));
   EXPECT_TRUE(fs::is_directory(dir_ / "taken.png" / "inside"));
 }
 
