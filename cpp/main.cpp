@@ -1,5 +1,6 @@
 // lumen: render a JSON scene to an image.
-//   lumen SCENE.json -o OUT.png [--width W --height H --spp N --shading MODE --no-shadows --threads N]
+//   lumen SCENE.json -o OUT.{png,npy,exr} [--width W --height H --spp N --shading MODE --no-shadows
+//                                          --threads N --exposure STOPS --tonemap CURVE]
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   int width = 0, height = 0, spp = 0, threads = 0;
   bool no_shadows = false, report = false;
   app.add_option("scene", scene_path, "scene file (JSON, docs/scene-format.md)")->required();
-  app.add_option("-o,--output", out_path, "output image (.png: 8-bit sRGB, .npy: linear float32)")->required();
+  app.add_option("-o,--output", out_path, "output image (.png: 8-bit sRGB; .npy, .exr: linear float32)")->required();
   auto* opt_width = app.add_option("--width", width, "image width in pixels (overrides image.width)");
   auto* opt_height = app.add_option("--height", height, "image height in pixels (overrides image.height)");
   auto* opt_spp = app.add_option("--spp", spp, "samples per pixel (overrides render.spp)");
@@ -33,6 +34,10 @@ int main(int argc, char** argv) {
   auto* opt_area = app.add_option("--area-samples", area_samples, "samples of every area light (overrides their \"samples\")");
   auto* opt_spectral = app.add_option("--spectral", spectral, "wavelength bins for every material (overrides render.spectral)");
   auto* opt_threads = app.add_option("--threads", threads, "worker threads, 0 for all cores (overrides render.threads)");
+  double exposure = 0.0;
+  std::string tonemap;
+  auto* opt_exposure = app.add_option("--exposure", exposure, "PNG: multiply by 2^STOPS before the tone curve (overrides image.exposure)");
+  auto* opt_tonemap = app.add_option("--tonemap", tonemap, "PNG: clamp, reinhard or aces (overrides image.tonemap)");
   app.add_flag("--report", report, "print the time per stage and the counts");
   try {
     app.parse(argc, argv);
@@ -56,6 +61,14 @@ int main(int argc, char** argv) {
     if (no_shadows) r.shadows = false;
     lumen::validate_render_settings(r, scene_path + " with the command-line options");
     lumen::check_output_path(out_path);  // before the render, not after it
+    if (opt_exposure->count()) {
+      lumen::check_exposure(exposure, "--exposure");
+      scene.tone_mapping.exposure = exposure;
+    }
+    if (opt_tonemap->count()) scene.tone_mapping.curve = lumen::parse_tone_curve(tonemap, "--tonemap");
+    if ((opt_exposure->count() || opt_tonemap->count()) && lumen::image_format(out_path) != lumen::ImageFormat::png)
+      throw std::invalid_argument("--exposure and --tonemap shape 8-bit output: write a .png (\"" + out_path +
+                                  "\" keeps the linear values)");
 
     const auto start = std::chrono::steady_clock::now();
     bool printed = false;
@@ -74,7 +87,7 @@ int main(int argc, char** argv) {
       return !g_interrupted.load();
     });
     if (printed) std::fprintf(stderr, "\n");
-    lumen::save_image(image, out_path);
+    lumen::save_image(image, out_path, scene.tone_mapping);
     if (report)
       std::fprintf(stderr,
                    "lumen: %zu triangles, %zu shadow rays, %d threads; ms: total %.1f, vertex %.1f, "

@@ -12,6 +12,7 @@
 #include "light.h"
 #include "material.h"
 #include "mesh.h"
+#include "tone_map.h"
 #include "types.h"
 
 namespace lumen {
@@ -61,6 +62,7 @@ struct Scene {
   std::string source;  // file name or "<dict>", for messages
   Camera camera;
   RenderSettings render;
+  ToneMapping tone_mapping;  // "image": exposure, tonemap; how a PNG shows the linear image
   rgb ambient{0.0f};   // the lecture's Ia
   Fog fog;
   std::vector<Material> materials;

@@ -87,9 +87,11 @@ struct Loader {
   }
 
   void image(const JsonField& f) {
-    f.warn_unknown_keys({"width", "height"}, scene.warnings);
+    f.warn_unknown_keys({"width", "height", "exposure", "tonemap"}, scene.warnings);
     if (auto v = f.find("width")) scene.render.width = int(v->integer(1, kMaxImageSide));
     if (auto v = f.find("height")) scene.render.height = int(v->integer(1, kMaxImageSide));
+    if (auto v = f.find("exposure")) scene.tone_mapping.exposure = v->number_in(-kMaxExposureStops, kMaxExposureStops);
+    if (auto v = f.find("tonemap")) scene.tone_mapping.curve = parse_tone_curve(v->string(), v->source_prefix());
   }
 
   void render(const JsonField& f) {

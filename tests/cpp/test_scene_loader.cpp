@@ -86,6 +86,20 @@ TEST(SceneLoader, Defaults) {
   EXPECT_TRUE(s.lights.empty());
   // No lights, no ambient: a warning, not an error.
   EXPECT_TRUE(any_contains(s.warnings, "no lights"));
+  EXPECT_EQ(s.tone_mapping.exposure, 0.0);  // the PNG as before: clamp, no exposure
+  EXPECT_EQ(s.tone_mapping.curve, ToneCurve::clamp);
+}
+
+TEST(SceneLoader, ImageToneMapping) {
+  json doc = minimal();
+  doc["image"] = {{"exposure", -1.5}, {"tonemap", "aces"}};
+  Scene s = load_scene(doc, "test.json", "");
+  EXPECT_EQ(s.tone_mapping.exposure, -1.5);
+  EXPECT_EQ(s.tone_mapping.curve, ToneCurve::aces);
+  EXPECT_FALSE(any_contains(s.warnings, "exposure"));
+  EXPECT_FALSE(any_contains(s.warnings, "tonemap"));
+  doc["image"]["tonemap"] = "reinhard";
+  EXPECT_EQ(load_scene(doc, "test.json", "").tone_mapping.curve, ToneCurve::reinhard);
 }
 
 TEST(SceneLoader, ExplicitSettings) {
@@ -208,6 +222,11 @@ TEST(SceneLoader, ErrorsNameTheJsonPath) {
       {[](json& d) { d["render"] = {{"spp", 0}}; }, "test.json: render.spp", "[1, 1024]"},
       {[](json& d) { d["render"] = {{"spp", 2.5}}; }, "test.json: render.spp", "integer"},
       {[](json& d) { d["image"] = {{"width", "big"}}; }, "test.json: image.width", "number"},
+      {[](json& d) { d["image"] = {{"tonemap", "foo"}}; }, "test.json: image.tonemap",
+       "unknown value \"foo\" (expected one of \"clamp\", \"reinhard\", \"aces\")"},
+      {[](json& d) { d["image"] = {{"tonemap", 1}}; }, "test.json: image.tonemap", "string"},
+      {[](json& d) { d["image"] = {{"exposure", 65}}; }, "test.json: image.exposure", "must be in [-64, 64], got 65"},
+      {[](json& d) { d["image"] = {{"exposure", "bright"}}; }, "test.json: image.exposure", "number"},
       {[](json& d) { d["lights"] = json::array({{{"type", "point"}, {"position", {0, 1, 0}}}}); },
        "test.json: lights[0].intensity", "missing"},
       {[](json& d) { d["lights"] = json::array({{{"type", "point"}, {"position", {0, 1, 0}}, {"intensity", 1}, {"attenuation", {0, 0, 0}}}}); },
