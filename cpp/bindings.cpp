@@ -1,8 +1,8 @@
 // lumen_cpp._core: the thin pybind11 layer over the core library. Scenes in (a path, or a dict
 // whose meshes may carry numpy arrays), images out as numpy arrays that own the C++ buffer (no
-// copy). The GIL is released while rendering; Ctrl-C and the progress callback are served from
-// the rendering thread every ~50 ms. SceneError → ValueError, RenderCancelled → KeyboardInterrupt
-// (when Ctrl-C caused it).
+// copy), and back in to be written or encoded as PNG bytes (for notebooks). The GIL is released
+// while rendering; Ctrl-C and the progress callback are served from the rendering thread every
+// ~50 ms. SceneError → ValueError, RenderCancelled → KeyboardInterrupt (when Ctrl-C caused it).
 #include <cstring>
 
 #include <pybind11/functional.h>
@@ -212,16 +212,40 @@ py::array_t<float> brdf(const py::dict& material, const Directions3& wi, const D
   return out;
 }
 
-void save(py::array_t<float, py::array::c_style | py::array::forcecast> a, const std::string& path) {
+using ImageArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+lumen::Image to_image(const ImageArray& a, const char* fn) {
   if (a.ndim() != 3 || a.shape(2) != 3)
-    throw std::invalid_argument("save_image: expected an (H, W, 3) array, got shape with " +
+    throw std::invalid_argument(std::string(fn) + ": expected an (H, W, 3) array, got shape with " +
                                 std::to_string(a.ndim()) + " dimensions");
   lumen::Image img;
   img.height = int(a.shape(0));
   img.width = int(a.shape(1));
   img.pixels.assign(a.data(), a.data() + a.size());
+  return img;
+}
+
+lumen::ToneMapping to_tone_mapping(double exposure, const std::string& tonemap, const char* fn) {
+  lumen::check_exposure(exposure, std::string(fn) + "(): exposure");
+  return {exposure, lumen::parse_tone_curve(tonemap, std::string(fn) + "(): tonemap")};
+}
+
+void save(const ImageArray& a, const std::string& path, double exposure, const std::string& tonemap) {
+  lumen::ToneMapping t = to_tone_mapping(exposure, tonemap, "save_image");
+  lumen::Image img = to_image(a, "save_image");
   py::gil_scoped_release release;
-  lumen::save_image(img, path);
+  lumen::save_image(img, path, t);
+}
+
+py::bytes encode_png(const ImageArray& a, double exposure, const std::string& tonemap) {
+  lumen::ToneMapping t = to_tone_mapping(exposure, tonemap, "encode_png");
+  lumen::Image img = to_image(a, "encode_png");
+  std::vector<uint8_t> png;
+  {
+    py::gil_scoped_release release;
+    png = lumen::encode_png(img, t);
+  }
+  return py::bytes(reinterpret_cast<const char*>(png.data()), png.size());
 }
 
 }  // namespace
@@ -230,6 +254,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "lumen_cpp core: a CPU rasterizer for local illumination with Embree shadow rays";
   py::register_exception<lumen::RenderCancelled>(m, "RenderCancelled", PyExc_RuntimeError);
   py::register_exception<lumen::ImageWriteError>(m, "ImageWriteError", PyExc_OSError);
+  m.attr("MAX_EXPOSURE_STOPS") = lumen::kMaxExposureStops;
 
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene", "A loaded, validated scene.")
       .def_property_readonly("source", [](const Scene& s) { return s.source; })
@@ -239,6 +264,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
       .def_property_readonly("object_count", [](const Scene& s) { return s.objects.size(); })
       .def_property_readonly("light_count", [](const Scene& s) { return s.lights.size(); })
+      .def_property_readonly("exposure", [](const Scene& s) { return s.tone_mapping.exposure; })
+      .def_property_readonly("tonemap", [](const Scene& s) { return lumen::tone_curve_name(s.tone_mapping.curve); })
       .def("__repr__", [](const Scene& s) {
         return "<lumen_cpp.Scene " + s.source + ": " + std::to_string(s.objects.size()) + " objects, " +
                std::to_string(s.lights.size()) + " lights, " + std::to_string(s.render.width) + "x" +
@@ -263,6 +290,10 @@ PYBIND11_MODULE(_core, m) {
         "arrays of unit directions: wi toward the light, wo toward the eye, n the normal.");
   m.def("check_output_path", &lumen::check_output_path, py::arg("path"),
         "Raise before a render if `path` has an unknown extension or a missing folder.");
-  m.def("save_image", &save, py::arg("image"), py::arg("path"),
-        "Write an (H, W, 3) linear image: .png (8-bit sRGB) or .npy (float32).");
+  m.def("save_image", &save, py::arg("image"), py::arg("path"), py::arg("exposure") = 0.0,
+        py::arg("tonemap") = "clamp",
+        "Write an (H, W, 3) linear image: .png (8-bit sRGB after exposure [stops] and the tone curve\n"
+        "clamp | reinhard | aces), .npy or .exr (float32, linear).");
+  m.def("encode_png", &encode_png, py::arg("image"), py::arg("exposure") = 0.0, py::arg("tonemap") = "clamp",
+        "The bytes of the PNG that save_image writes for an (H, W, 3) linear image.");
 }

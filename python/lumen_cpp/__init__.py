@@ -2,8 +2,8 @@
 
     import lumen_cpp
     scene = lumen_cpp.load_scene("scenes/cornell.json")
-    image = lumen_cpp.render(scene, spp=4)          # (H, W, 3) float32, linear RGB
-    lumen_cpp.save_image(image, "cornell.png")      # 8-bit sRGB; ".npy" keeps floats
+    image = lumen_cpp.render(scene, spp=4)          # (H, W, 3) float32, linear RGB; shows in Jupyter
+    lumen_cpp.save_image(image, "cornell.png")      # 8-bit sRGB; ".npy" and ".exr" keep floats
 
 Scenes follow docs/scene-format.md. Bad input raises ValueError naming the field's JSON path.
 """
@@ -17,9 +17,10 @@ import numpy as np
 
 from . import _core
 from ._core import ImageWriteError, RenderCancelled, Scene
+from .image import Image
 
 __version__ = "0.1.0"
-__all__ = ["Scene", "load_scene", "render", "save_image", "brdf", "ImageWriteError", "RenderCancelled",
+__all__ = ["Scene", "Image", "load_scene", "render", "save_image", "brdf", "ImageWriteError", "RenderCancelled",
            "__version__"]
 
 
@@ -46,7 +47,7 @@ def load_scene(path_or_dict: str | os.PathLike | Mapping[str, Any], base_dir: st
 
 def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Callable[[float], Any] | None = None,
            report: bool = False, **overrides: Any):
-    """Render a scene to a linear float32 numpy array of shape (H, W, 3), row 0 at the top.
+    """Render a scene to an Image: a linear float32 numpy array of shape (H, W, 3), row 0 at the top.
 
     scene: a Scene, or anything load_scene takes.
     overrides: width, height, spp, shading ("flat" | "gouraud" | "phong"), shadows (bool),
@@ -55,8 +56,10 @@ def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Ca
       compare); they apply to this render only.
     progress: called with the fraction done (0..1) about every 50 ms; return False to cancel
       (RenderCancelled). Ctrl-C interrupts the render with KeyboardInterrupt.
-    report: also return a dict with the time per stage (ms) and the counts.
-    The GIL is released while rendering; the array owns the renderer's buffer (no copy).
+    report: return (image, report) instead, report a dict with the time per stage (ms) and the counts.
+    The GIL is released while rendering. The Image is an np.ndarray subclass viewing the
+    renderer's buffer (no copy); Jupyter shows it as a picture, with the scene's image.exposure
+    and image.tonemap (Image.exposure, Image.tonemap).
     """
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
@@ -74,18 +77,37 @@ def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Ca
     for key in ("shadows", "ray_packets"):
         if key in overrides and not isinstance(overrides[key], (bool, np.bool_)):
             raise ValueError(f"render(): render.{key}: must be true or false, got {overrides[key]!r}")
-    return _core.render(scene, progress=progress, report=report, **overrides)
+    result = _core.render(scene, progress=progress, report=report, **overrides)
+    pixels, stats = result if report else (result, None)
+    image = Image(pixels, exposure=scene.exposure, tonemap=scene.tonemap)
+    return (image, stats) if report else image
 
 
-def save_image(image: np.ndarray, path: str | os.PathLike) -> None:
-    """Write an (H, W, 3) linear image: .png (8-bit sRGB) or .npy (float32, linear).
+def save_image(image: np.ndarray, path: str | os.PathLike, exposure: float | None = None,
+               tonemap: str | None = None) -> None:
+    """Write an (H, W, 3) linear image; the extension chooses the format.
 
+    .png: 8-bit sRGB. Each value is multiplied by 2^exposure (exposure in stops, |exposure| ≤ 64),
+      mapped to [0, 1] by tonemap, then sRGB-encoded: "clamp" (values ≥ 1 are white), "reinhard"
+      (x / (1 + x) per channel) or "aces" (Narkowicz's fit of ACES). NaN → 0, +inf → 1.
+      Not given: the Image's own (its scene's image.exposure and image.tonemap), else 0 and "clamp".
+    .npy, .exr: float32, the linear values unchanged (exposure and tonemap are then an error).
     The file appears only once complete; a failed write raises ImageWriteError (an OSError).
     """
-    image = np.asarray(image)
-    if image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"save_image: expected an (H, W, 3) array, got shape {image.shape}")
-    _core.save_image(image, os.fspath(path))
+    image_array = np.asarray(image)
+    if image_array.ndim != 3 or image_array.shape[2] != 3:
+        raise ValueError(f"save_image: expected an (H, W, 3) array, got shape {image_array.shape}")
+    path = os.fspath(path)
+    _check_png_only(path, exposure, tonemap, "save_image(): exposure and tonemap")
+    shown = image if isinstance(image, Image) else Image  # the class holds the defaults, 0 and "clamp"
+    _core.save_image(image_array, path, shown.exposure if exposure is None else exposure,
+                     shown.tonemap if tonemap is None else tonemap)
+
+
+def _check_png_only(path: str, exposure: float | None, tonemap: str | None, what: str) -> None:
+    """Exposure and a tone curve given for a linear file (.npy, .exr) are a mistake: refuse them."""
+    if (exposure is not None or tonemap is not None) and os.path.splitext(path)[1].lower() != ".png":
+        raise ValueError(f"{what} shape 8-bit output: write a .png (\"{path}\" keeps the linear values)")
 
 
 def brdf(material: Mapping[str, Any], wi, wo, n, tangent=None, spectral: int = 0) -> np.ndarray:

@@ -1,7 +1,8 @@
 """python -m lumen_cpp: the command line.
 
     python -m lumen_cpp render SCENE.json -o OUT.png [--width W --height H --spp N
-                                                      --shading MODE --no-shadows --threads N]
+                                                      --shading MODE --no-shadows --threads N
+                                                      --exposure STOPS --tonemap CURVE]
     python -m lumen_cpp bench [--triangles 1M --size 1024 --lights 1 --repeats 3]
     python -m lumen_cpp plot-brdf MATERIAL.json -o LOBES.png [--angles 0,30,60,80 --channel C --log]
     python -m lumen_cpp chart SCENE.json --knob area_samples=1,4,16 --knob spp=1,4 -o CHART.png
@@ -29,6 +30,7 @@ def _render(args: argparse.Namespace) -> int:
     for w in scene.warnings:
         print(f"lumen: warning: {w}", file=sys.stderr)
     lumen_cpp._core.check_output_path(args.output)  # before the render, not after it
+    lumen_cpp._check_png_only(args.output, args.exposure, args.tonemap, "--exposure and --tonemap")
     start = time.monotonic()
     shown = [False]
 
@@ -44,8 +46,17 @@ def _render(args: argparse.Namespace) -> int:
     image = lumen_cpp.render(scene, progress=progress, **overrides)
     if shown[0]:
         print(file=sys.stderr)
-    lumen_cpp.save_image(image, args.output)
+    lumen_cpp.save_image(image, args.output, exposure=args.exposure, tonemap=args.tonemap)
     return 0
+
+
+def _exposure(text: str) -> float:
+    import lumen_cpp
+
+    stops, most = float(text), lumen_cpp._core.MAX_EXPOSURE_STOPS
+    if not abs(stops) <= most:  # also NaN
+        raise argparse.ArgumentTypeError(f"must be in [{-most:g}, {most:g}], got {text}")
+    return stops
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,6 +74,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--threads", type=int)
     r.add_argument("--area-samples", type=int)
     r.add_argument("--spectral", type=int)
+    r.add_argument("--exposure", type=_exposure, metavar="STOPS",
+                   help="PNG: multiply by 2^STOPS before the tone curve (overrides image.exposure)")
+    r.add_argument("--tonemap", choices=["clamp", "reinhard", "aces"], help="PNG: the tone curve (overrides image.tonemap)")
     r.set_defaults(run=_render)
     from . import bench
     bench.add_parser(sub)

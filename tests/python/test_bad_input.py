@@ -20,7 +20,6 @@ import json
 import math
 import os
 import re
-import shutil
 import subprocess
 import sys
 import warnings
@@ -32,21 +31,12 @@ import numpy as np
 import pytest
 
 import lumen_cpp
+from lumen_binary import LUMEN
 
 HERE = Path(__file__).resolve().parent
 BAD = HERE.parent / "data" / "bad"
 TIMEOUT = 30  # seconds, for every subprocess
 WATCHDOG = 60  # seconds, for every in-process test
-
-
-def _find_lumen() -> str | None:
-    exe = Path(sys.executable).parent / "lumen"
-    if exe.exists():
-        return str(exe)
-    return shutil.which("lumen")
-
-
-LUMEN = _find_lumen()
 
 
 @pytest.fixture(autouse=True)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -13,19 +12,9 @@ import numpy as np
 import pytest
 
 import lumen_cpp
+from lumen_binary import LUMEN
 
-
-def lumen_binary() -> str:
-    """The `lumen` installed beside this Python (the venv's bin), else the one on PATH."""
-    here = Path(sys.executable).parent / "lumen"
-    if here.exists():
-        return str(here)
-    found = shutil.which("lumen")
-    assert found, "the lumen binary is neither beside sys.executable nor on PATH"
-    return found
-
-
-LUMEN = lumen_binary()
+assert LUMEN, "the lumen binary is neither beside sys.executable nor on PATH"
 
 SCENE = {
     "camera": {"eye": [0.5, 3.0, 6.0], "target": [0.0, 0.6, 0.0], "up": [0, 1, 0], "fov_deg": 40},
