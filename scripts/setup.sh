@@ -44,8 +44,8 @@ if [ ! -x .venv/bin/python ]; then
 fi
 pip=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 "${pip[@]}" "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24"
-# The test tools: pytest, OpenEXR (reads the .exr files back).
-[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "OpenEXR>=3.3"
+# The test tools: pytest, tqdm (render(progress=True)), OpenEXR (reads the .exr files back).
+[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "tqdm>=4.62" "OpenEXR>=3.3"
 [ "$with_peer" = 1 ] && "${pip[@]}" moderngl glcontext
 
 # No build isolation and a fixed build folder: a second run only recompiles what changed.

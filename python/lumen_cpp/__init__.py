@@ -18,6 +18,7 @@ import numpy as np
 from . import _core
 from ._core import ImageWriteError, RenderCancelled, Scene
 from .image import Image
+from .progress import ProgressBar
 
 __version__ = "0.1.0"
 __all__ = ["Scene", "Image", "load_scene", "render", "save_image", "brdf", "ImageWriteError", "RenderCancelled",
@@ -45,8 +46,8 @@ def load_scene(path_or_dict: str | os.PathLike | Mapping[str, Any], base_dir: st
     return scene
 
 
-def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Callable[[float], Any] | None = None,
-           report: bool = False, **overrides: Any):
+def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *,
+           progress: bool | Callable[[float], Any] | None = None, report: bool = False, **overrides: Any):
     """Render a scene to an Image: a linear float32 numpy array of shape (H, W, 3), row 0 at the top.
 
     scene: a Scene, or anything load_scene takes.
@@ -54,8 +55,9 @@ def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Ca
       threads (0: all cores), seed, spectral (wavelength bins, 0: RGB), area_samples (samples
       of every area light, 0: their own), ray_packets (False: shadow rays one by one, to
       compare); they apply to this render only.
-    progress: called with the fraction done (0..1) about every 50 ms; return False to cancel
-      (RenderCancelled). Ctrl-C interrupts the render with KeyboardInterrupt.
+    progress: True shows a tqdm progress bar (tqdm.auto: a widget in Jupyter, text on stderr;
+      needs tqdm). A callable is called with the fraction done (0..1) about every 50 ms; return
+      False to cancel (RenderCancelled). Ctrl-C interrupts the render with KeyboardInterrupt.
     report: return (image, report) instead, report a dict with the time per stage (ms) and the counts.
     The GIL is released while rendering. The Image is an np.ndarray subclass viewing the
     renderer's buffer (no copy); Jupyter shows it as a picture, with the scene's image.exposure
@@ -77,7 +79,13 @@ def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *, progress: Ca
     for key in ("shadows", "ray_packets"):
         if key in overrides and not isinstance(overrides[key], (bool, np.bool_)):
             raise ValueError(f"render(): render.{key}: must be true or false, got {overrides[key]!r}")
-    result = _core.render(scene, progress=progress, report=report, **overrides)
+    if progress is True:
+        with ProgressBar() as bar:
+            result = _core.render(scene, progress=bar, report=report, **overrides)
+    elif progress is None or progress is False or callable(progress):
+        result = _core.render(scene, progress=None if progress is False else progress, report=report, **overrides)
+    else:
+        raise TypeError(f"render: progress must be True, a callable or None, got {progress!r}")
     pixels, stats = result if report else (result, None)
     image = Image(pixels, exposure=scene.exposure, tonemap=scene.tonemap)
     return (image, stats) if report else image
