@@ -25,7 +25,7 @@ if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 
 packages=(build-essential cmake ninja-build pkg-config python3-dev python3-venv
           libembree-dev libglm-dev nlohmann-json3-dev libtinyobjloader-dev libtinygltf-dev libstb-dev
-          libcli11-dev libtbb-dev)
+          libcli11-dev libtbb-dev libopenexr-dev)
 [ "$with_tests" = 1 ] && packages+=(libgtest-dev)
 [ "$with_peer" = 1 ] && packages+=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
 missing=()
@@ -44,7 +44,9 @@ if [ ! -x .venv/bin/python ]; then
 fi
 pip=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 "${pip[@]}" "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24"
-[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "trimesh>=4" "dask[distributed]>=2024.1"
+# The test tools: pytest, tqdm (render(progress=True)), OpenEXR (reads the .exr files back),
+# trimesh (from_trimesh) and Dask (render_many on a local cluster).
+[ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "tqdm>=4.62" "OpenEXR>=3.3" "trimesh>=4" "dask[distributed]>=2024.1"
 [ "$with_peer" = 1 ] && "${pip[@]}" moderngl glcontext
 
 # No build isolation and a fixed build folder: a second run only recompiles what changed.
