@@ -294,6 +294,24 @@ PYBIND11_MODULE(_core, m) {
         py::arg("tonemap") = "clamp",
         "Write an (H, W, 3) linear image: .png (8-bit sRGB after exposure [stops] and the tone curve\n"
         "clamp | reinhard | aces), .npy or .exr (float32, linear).");
+  m.def(
+      "replay_shadow_rays",
+      [](const Scene& scene, int repeats) {
+        lumen::ShadowRayRate r;
+        {
+          py::gil_scoped_release release;
+          r = lumen::replay_shadow_rays(scene, repeats);
+        }
+        py::dict d;
+        d["rays"] = r.rays;
+        d["seconds"] = r.seconds;
+        d["threads"] = r.threads;
+        return d;
+      },
+      py::arg("scene"), py::arg("repeats") = 3,
+      "Embree's own rate on a frame's shadow rays: renders the scene once recording every shadow ray,\n"
+      "then traces those rays alone again (rtcOccluded16, 16 consecutive rays per packet) on the\n"
+      "render's threads. Returns {rays, seconds (fastest of `repeats`), threads}.");
   m.def("encode_png", &encode_png, py::arg("image"), py::arg("exposure") = 0.0, py::arg("tonemap") = "clamp",
         "The bytes of the PNG that save_image writes for an (H, W, 3) linear image.");
 }

@@ -6,6 +6,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include "camera.h"
@@ -64,7 +65,9 @@ static double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progress) {
+// render(); with `recorded`, each worker appends the shadow rays it traces to its own list.
+static Image render_frame(const Scene& scene, RenderStats* stats_out, const ProgressFn& progress,
+                          std::vector<std::vector<ShadowRay>>* recorded) {
   const RenderSettings& rs = scene.render;
   RenderStats stats;
   const auto t_start = Clock::now();
@@ -149,11 +152,13 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   std::condition_variable finished;
   int running = threads;
   cache->visibility.resize(size_t(threads));
+  if (recorded) recorded->assign(size_t(threads), {});
   while (cache->scratch.size() < size_t(threads)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
   auto worker = [&](int index) {
     TileVisibility& vis = cache->visibility[size_t(index)];
     ShadingScratch& scratch = *cache->scratch[size_t(index)];
     scratch.shadow_ns = 0;
+    scratch.recorded = recorded ? &(*recorded)[size_t(index)] : nullptr;
     try {
       for (size_t t; !stop && (t = next.fetch_add(1)) < tiles;) {
         auto a = Clock::now();
@@ -214,6 +219,36 @@ Image render(const Scene& scene, RenderStats* stats_out, const ProgressFn& progr
   stats.ms_total = ms_since(t_start);
   if (stats_out) *stats_out = stats;
   return image;
+}
+
+Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
+  return render_frame(scene, stats, progress, nullptr);
+}
+
+ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {
+  std::vector<std::vector<ShadowRay>> recorded;
+  RenderStats stats;
+  render_frame(scene, &stats, {}, &recorded);
+  ShadowRayRate rate;
+  rate.threads = stats.threads;
+  for (const auto& r : recorded) rate.rays += r.size();
+  std::unique_lock<std::mutex> lock;
+  const std::shared_ptr<RenderCache> cache = acquire_cache(scene, lock);
+  if (rate.rays == 0) return rate;
+  if (!cache->tracer) throw std::runtime_error("replay_shadow_rays: another render of this scene holds its BVH");
+  const ShadowRayTracer& tracer = *cache->tracer;
+  std::vector<std::vector<uint8_t>> visible(recorded.size());
+  for (size_t t = 0; t < recorded.size(); ++t) visible[t].resize(recorded[t].size());
+  for (int k = 0; k < std::max(1, repeats); ++k) {
+    const auto t0 = Clock::now();
+    std::vector<std::thread> pool;
+    for (size_t t = 0; t < recorded.size(); ++t)
+      pool.emplace_back([&, t] { tracer.trace(recorded[t].data(), recorded[t].size(), visible[t].data()); });
+    for (auto& th : pool) th.join();
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    rate.seconds = k == 0 ? s : std::min(rate.seconds, s);
+  }
+  return rate;
 }
 
 }  // namespace lumen

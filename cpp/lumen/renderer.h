@@ -32,6 +32,17 @@ using ProgressFn = std::function<bool(double fraction)>;
 
 Image render(const Scene& scene, RenderStats* stats = nullptr, const ProgressFn& progress = {});
 
+// Embree's own rate on a frame's shadow rays, for the bench to compare the render's with: the
+// frame is rendered once, recording every shadow ray it traces, then those rays alone are traced
+// again through the same BVH and ShadowRayTracer::trace (rtcOccluded16 on 16 consecutive rays,
+// the frame's 4x4-pixel blocks), each thread its own rays, `repeats` times.
+struct ShadowRayRate {
+  size_t rays = 0;
+  double seconds = 0;  // the fastest repeat, wall clock
+  int threads = 0;
+};
+ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats);
+
 // Gives the scene its render cache now (render() does it otherwise), so that copies made of it
 // for one render (with other settings) share the buffers and the BVH.
 std::shared_ptr<RenderCache> share_render_cache(const Scene& scene);

@@ -214,11 +214,18 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
   }
 }
 
+static void record_batch_rays(const ShadowRayBatch& r, size_t count, std::vector<ShadowRay>& out) {
+  for (size_t i = 0; i < count; ++i)
+    if (r.tfar[i] >= 0.0f)
+      out.push_back({vec3(r.ox[i], r.oy[i], r.oz[i]), vec3(r.dx[i], r.dy[i], r.dz[i]), r.tfar[i], r.ignored_group});
+}
+
 // Traces the gathered shadow rays and adds what the visible ones carry; empties the batch.
 static size_t trace_batch(const FrameShading& f, ShadingScratch& sc) {
   const size_t n = sc.rays.size();
   if (n == 0) return 0;
   sc.visible.resize(n);
+  if (sc.recorded) sc.recorded->insert(sc.recorded->end(), sc.rays.begin(), sc.rays.end());
   auto t0 = std::chrono::steady_clock::now();
   if (f.scene->render.ray_packets) f.tracer->trace(sc.rays.data(), n, sc.visible.data());
   else f.tracer->trace_single(sc.rays.data(), n, sc.visible.data());
@@ -342,6 +349,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       const float* reached = nullptr;  // shadowed: tfar of each sample's ray, < 0 where it does not reach
       if (shadowed) {
         batch_shadow_rays(f, b, l, sc.batch_rays);
+        if (sc.recorded) record_batch_rays(sc.batch_rays, b.size(), *sc.recorded);
         auto t0 = std::chrono::steady_clock::now();
         f.tracer->trace(sc.batch_rays, b.size());
         sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();

@@ -72,6 +72,7 @@ struct ShadingScratch {
   ReconstructionScratch reconstruction;
   SampleBatch batches[3];  // one per BatchModel
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
+  std::vector<ShadowRay>* recorded = nullptr;  // if set: every shadow ray traced is appended
   ShadingScratch();
   ~ShadingScratch();
 };

@@ -18,6 +18,7 @@ import resource
 import statistics
 import subprocess
 import sys
+import time
 
 import numpy as np
 
@@ -151,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
     if args.peer:
         from .peer import run_peer
         return run_peer(args)
+    if args.shadow_rate:
+        return run_shadow_rate(args)
 
     tris = parse_count(args.triangles)
     if args.scene_file:
@@ -187,6 +190,45 @@ def compare_packets(lumen_cpp, scene, args) -> None:
             rates[packets].append(r["shadow_rays"] / (r["thread_ms_shadow_rays"] / r["threads"]) * 1e3)
     p, s = statistics.median(rates[True]), statistics.median(rates[False])
     print(f"  shadow rays/s   packets of 16 {p:.3e}, one by one {s:.3e}: x{p / s:.2f}")
+
+
+# --- bench --shadow-rate: the render's shadow rays against Embree's own rate on the same rays ---
+
+def run_shadow_rate(args: argparse.Namespace) -> int:
+    """For each scene size: the frame's shadow rays, Embree's raw rate on them (the frame's rays
+    recorded, then traced again alone: rtcOccluded16 on 16 consecutive rays of 4x4-pixel blocks),
+    and the render's own rate, rays / (frame time with shadows - without), everything the rays
+    cost the render (set-up, packets, adding what they carry) included; median of the repeats,
+    shadows on and off alternating."""
+    import lumen_cpp
+    from lumen_cpp import _core
+
+    print(f"shadow rays of the bench scene (1 light, which casts them), {args.size}², median of {args.repeats}")
+    t = Table(("triangles", 11, ","), ("rays", 10, ","), ("raw Mrays/s", 11, ".1f"), ("render Mrays/s", 14, ".1f"),
+              ("render/raw", 10, ".0%"), ("Embree in render", 16, ".1f"))
+    t.header()
+    for count in [parse_count(c) for c in args.peer_triangles.split(",")]:
+        scene = lumen_cpp.load_scene(sphere_grid_scene(count, size=args.size, lights=1, shadows=True))
+        lumen_cpp.render(scene, threads=args.threads)  # warm-up: the BVH and the buffers
+        on, off, inside = [], [], []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            stats = lumen_cpp.render(scene, threads=args.threads, report=True)[1]
+            on.append(time.perf_counter() - t0)
+            inside.append(stats["shadow_rays"] / (stats["thread_ms_shadow_rays"] / stats["threads"]) * 1e3)
+            t0 = time.perf_counter()
+            lumen_cpp.render(scene, threads=args.threads, shadows=False)
+            off.append(time.perf_counter() - t0)
+        replay = _core.replay_shadow_rays(scene, repeats=args.repeats)
+        rays = stats["shadow_rays"]
+        raw = replay["rays"] / replay["seconds"] if replay["seconds"] > 0 else math.nan
+        cost = statistics.median(on) - statistics.median(off)
+        in_render = rays / cost if cost > 0 else math.inf
+        t.row(stats["triangles"], rays, raw / 1e6, in_render / 1e6, in_render / raw, statistics.median(inside) / 1e6)
+        if replay["rays"] != rays:
+            print(f"  (the replay recorded {replay['rays']:,} rays, the render traced {rays:,})")
+    print("render/raw: the target is 70% or more. 'Embree in render': rays / time inside the tracer's calls.")
+    return 0
 
 
 # --- bench --scaling: how time and memory grow with triangles, with pixels, and with threads ---
@@ -394,6 +436,8 @@ def add_parser(sub) -> None:
     b.add_argument("--peer-triangles", default="10k,100k,1M", help="with --peer: the scene sizes")
     b.add_argument("--peer-lights", default="1,8", help="with --peer: the light counts")
     b.add_argument("--frames", type=int, default=5, help="with --peer: timed frames per run")
+    b.add_argument("--shadow-rate", action="store_true",
+                   help="the render's shadow-ray rate against Embree's own on the same rays (sizes: --peer-triangles)")
     b.add_argument("--scaling", action="store_true",
                    help="time and memory against triangles and pixels, the 1-to-2-thread speed-up, the exponents")
     b.add_argument("--scaling-triangles", default="10k,100k,1M,4M",

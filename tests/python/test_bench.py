@@ -88,3 +88,15 @@ def test_peer_missing_still_times_lumen(capsys, tmp_path):
         llvmpipe_ms, lumen_ms = float(row[3]), float(row[4])
         assert math.isnan(llvmpipe_ms)
         assert math.isfinite(lumen_ms) and lumen_ms > 0
+
+
+def test_shadow_rate_replays_the_frames_own_rays(capsys):
+    out = run_bench(capsys, "--shadow-rate", "--peer-triangles", "2k", "--size", "64", "--repeats", "1")
+    rows = table(out, "shadow rays of the bench scene")
+    assert len(rows) == 1
+    tris, rays, raw, in_render, ratio, inside = rows[0]
+    assert 1_000 < tris < 4_000
+    # A 64² frame of the bench scene: most of its pixels see the ground or a sphere lit by light 0.
+    assert 500 < rays <= 64 * 64
+    assert "the replay recorded" not in out  # the replay traced exactly the render's rays
+    assert math.isfinite(raw) and raw > 0 and math.isfinite(inside) and inside > 0
