@@ -58,6 +58,7 @@ add_library(lumen_core STATIC
   cpp/lumen/brdf.cpp
   cpp/lumen/camera.cpp
   cpp/lumen/clipping.cpp
+  cpp/lumen/error_budget.cpp
   cpp/lumen/gltf_loader.cpp
   cpp/lumen/image_io.cpp
   cpp/lumen/json_reader.cpp

@@ -122,6 +122,7 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["samples"] = s.samples;
   d["shadow_rays"] = s.shadow_rays;
   d["threads"] = s.threads;
+  if (!s.choices.empty()) d["choices"] = s.choices;
   return d;
 }
 

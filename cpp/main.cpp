@@ -95,6 +95,8 @@ int main(int argc, char** argv) {
                    stats.triangles, stats.shadow_rays, stats.threads, stats.ms_total, stats.ms_vertex,
                    stats.ms_setup, stats.ms_bvh, stats.ms_tiles, stats.thread_ms_raster,
                    stats.thread_ms_shade);
+    if (report)
+      for (const std::string& c : stats.choices) std::fprintf(stderr, "lumen: chose %s\n", c.c_str());
   } catch (const lumen::RenderCancelled&) {
     std::cerr << "\nlumen: interrupted, nothing written\n";
     return 130;

@@ -63,10 +63,10 @@ Mesh make_uv_sphere(int segments) {
   return m;
 }
 
-int sphere_segments(float radius_px) {
+int sphere_segments(float radius_px, float tolerance_px) {
   const int lo = 16, hi = 1024;
-  if (!(radius_px > 0.5f)) return lo;
-  double c = std::sqrt(1.0 - 0.5 / double(radius_px));
+  if (!(radius_px > tolerance_px)) return lo;
+  double c = std::sqrt(1.0 - double(tolerance_px) / double(radius_px));
   double n = std::ceil(glm::pi<double>() / std::acos(c));
   int segments = int(std::min(n, double(hi)));
   segments += segments & 1;

@@ -11,7 +11,7 @@ Mesh make_uv_sphere(int segments);
 
 // The tessellation rule for spheres: with N segments the facets lie within
 // ρ·(1 - cos²(π/N)) pixels of the true outline (the worst point is a quad's centre), for a sphere
-// whose outline has radius ρ pixels. N is the smallest even count with that error ≤ 0.5 px,
-// clamped to [16, 1024]:  N = ⌈π / acos(sqrt(1 - 0.5/ρ))⌉.
-int sphere_segments(float radius_px);
+// whose outline has radius ρ pixels. N is the smallest even count with that error ≤ t pixels
+// (render.tessellation_px, 0.5 by default), clamped to [16, 1024]:  N = ⌈π / acos(sqrt(1 - t/ρ))⌉.
+int sphere_segments(float radius_px, float tolerance_px = 0.5f);
 }  // namespace lumen

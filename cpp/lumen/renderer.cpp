@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "camera.h"
+#include "error_budget.h"
 #include "errors.h"
 #include "parallel.h"
 #include "rasterizer.h"
@@ -65,10 +66,19 @@ static double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// Under quality "auto", a pilot pass (a quarter of the resolution, only the adaptive lights'
+// pilots) measures each light's mean square over the frame for the frame proper.
+struct PilotPass {
+  bool measuring = false;
+  std::vector<double> mean_square;  // per light
+};
+
 // render(); with `recorded`, each worker appends the shadow rays it traces to its own list.
 static Image render_frame(const Scene& scene, RenderStats* stats_out, const ProgressFn& progress,
-                          std::vector<std::vector<ShadowRay>>* recorded) {
+                          std::vector<std::vector<ShadowRay>>* recorded, std::vector<std::string> choices,
+                          PilotPass* pilot_pass = nullptr) {
   const RenderSettings& rs = scene.render;
+  const bool budget = rs.automatic_quality;
   RenderStats stats;
   const auto t_start = Clock::now();
   const int threads = resolve_thread_count(rs.threads);
@@ -98,16 +108,49 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   shading.scene = &scene;
   shading.geometry = &geometry;
   shading.raster = &raster;
-  bool any_shadows = false;
+  bool any_shadows = false, any_batched = false;
   for (const Light& l : scene.lights) {
+    const size_t index = shading.lights.size();
     shading.lights.push_back(to_view(l, xf.view_from_world));
+    shading.pilot_light.emplace_back();
     if (auto* a = std::get_if<AreaLight>(&shading.lights.back().model)) {
       if (rs.area_samples > 0) a->samples = rs.area_samples;
+      if (budget && a->method != AreaLight::Method::exact) {
+        std::string choice;
+        int emitter = -1;
+        for (size_t o = 0; o < scene.objects.size(); ++o)
+          if (scene.objects[o].emitter_light == int(index)) emitter = int(o);
+        const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, choice);
+        choices.push_back("lights[" + std::to_string(index) + "]: " + choice);
+        a->samples = plan.samples;
+        ViewLight pilot = shading.lights.back();
+        auto& pa = std::get<AreaLight>(pilot.model);
+        pa.samples = plan.pilot;
+        pa.prepare_pattern(rs.seed + index + 1 + 0x9e3779b9u);
+        shading.pilot_light.back() = std::move(pilot);
+      }
       a->prepare_pattern(rs.seed + shading.lights.size());
     }
     any_shadows = any_shadows || l.casts_shadows;
+    any_batched = any_batched || batchable(shading.lights.back());
   }
-  for (const Object& o : scene.objects) shading.object_shading.push_back(o.shading.value_or(rs.shading));
+  for (size_t o = 0; o < scene.objects.size(); ++o) {
+    ShadingMode mode = scene.objects[o].shading.value_or(rs.shading);
+    if (budget) {
+      std::string choice;
+      mode = choose_shading(scene, geometry, o, xf.focal_px, any_batched, rs.target_error, choice);
+      choices.push_back(scene.objects[o].where + ": " + choice);
+    }
+    shading.object_shading.push_back(mode);
+  }
+  if (budget && any_shadows && rs.shadows && !anything_can_occlude(scene)) {
+    any_shadows = false;
+    choices.push_back("shadows: no BVH, no shadow rays (one convex object: nothing can occlude)");
+  }
+  if (pilot_pass) {
+    shading.pilot_pass = pilot_pass->measuring;
+    if (!pilot_pass->measuring) shading.pilot_mean_square = pilot_pass->mean_square;
+  }
   prepare_materials(shading, xf.view_from_world);
   compute_vertex_lighting(shading, threads);
   t0 = Clock::now();
@@ -147,6 +190,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   std::atomic<size_t> next{0}, done{0}, rays{0};
   std::atomic<bool> stop{false};
   std::atomic<int64_t> raster_ns{0}, shade_ns{0}, shadow_ns{0};
+  std::vector<double> pilot_sums, pilot_counts;  // the pilot pass's, per light
   std::exception_ptr error;
   std::mutex mutex;
   std::condition_variable finished;
@@ -176,6 +220,13 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       stop = true;
     }
     shadow_ns += scratch.shadow_ns;
+    if (pilot_pass && pilot_pass->measuring) {
+      std::lock_guard<std::mutex> lock(mutex);
+      pilot_sums.resize(scene.lights.size(), 0.0), pilot_counts.resize(scene.lights.size(), 0.0);
+      for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l)
+        pilot_sums[l] += scratch.pilot_square_sum[l], pilot_counts[l] += scratch.pilot_count[l];
+      scratch.pilot_square_sum.clear(), scratch.pilot_count.clear();
+    }
     std::lock_guard<std::mutex> lock(mutex);
     if (--running == 0) finished.notify_all();
   };
@@ -211,24 +262,49 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   if (progress) progress(1.0);
 
   stats.ms_tiles = ms_since(t0);
+  if (pilot_pass && pilot_pass->measuring) {
+    pilot_pass->mean_square.assign(scene.lights.size(), 0.0);
+    for (size_t l = 0; l < pilot_sums.size(); ++l)
+      if (pilot_counts[l] > 0.0) pilot_pass->mean_square[l] = pilot_sums[l] / pilot_counts[l];
+  }
   stats.thread_ms_raster = double(raster_ns) * 1e-6;
   stats.thread_ms_shade = double(shade_ns) * 1e-6;
   stats.thread_ms_shadow_rays = double(shadow_ns) * 1e-6;
   stats.shadow_rays = rays;
   stats.samples = size_t(rs.width) * size_t(rs.height) * size_t(rs.spp);
   stats.ms_total = ms_since(t_start);
+  stats.choices = std::move(choices);
   if (stats_out) *stats_out = stats;
   return image;
 }
 
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
-  return render_frame(scene, stats, progress, nullptr);
+  if (!scene.render.automatic_quality) return render_frame(scene, stats, progress, nullptr, {});
+  // The materials' choices first: they do not depend on the view (a copy, sharing the cache).
+  share_render_cache(scene);
+  Scene chosen = scene;
+  std::vector<std::string> choices;
+  choose_fresnel(chosen, scene.render.target_error, choices);
+  PilotPass pilot;
+  bool adaptive = false;
+  for (const Light& l : scene.lights)
+    if (const auto* a = std::get_if<AreaLight>(&l.model)) adaptive = adaptive || a->method != AreaLight::Method::exact;
+  if (adaptive) {
+    Scene quarter = chosen;
+    quarter.render.width = std::max(1, chosen.render.width / 4);
+    quarter.render.height = std::max(1, chosen.render.height / 4);
+    quarter.render.spp = 1;
+    pilot.measuring = true;
+    render_frame(quarter, nullptr, {}, nullptr, {}, &pilot);
+    pilot.measuring = false;
+  }
+  return render_frame(chosen, stats, progress, nullptr, std::move(choices), adaptive ? &pilot : nullptr);
 }
 
 ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {
   std::vector<std::vector<ShadowRay>> recorded;
   RenderStats stats;
-  render_frame(scene, &stats, {}, &recorded);
+  render_frame(scene, &stats, {}, &recorded, {});
   ShadowRayRate rate;
   rate.threads = stats.threads;
   for (const auto& r : recorded) rate.rays += r.size();

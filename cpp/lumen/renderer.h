@@ -6,6 +6,7 @@
 #pragma once
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "scene.h"
@@ -24,6 +25,7 @@ struct RenderStats {
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;
   int threads = 0;
   bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
+  std::vector<std::string> choices;  // quality "auto": what each material, light and object took
 };
 
 // Called from the rendering thread every ~50 ms with the fraction of tiles done; return false

@@ -39,6 +39,11 @@ struct RenderSettings {
   int area_samples = 0;    // samples of every area light; 0: each light's own "samples"
   int spectral = 0;        // wavelength bins for every material; 0: RGB, except materials that
                            // depend on the wavelength (they use kDefaultSpectralBins)
+  float tessellation_px = 0.5f;  // spheres: the facets' largest distance from the true outline
+  // quality "auto": each light, object and material takes the cheapest method that keeps the
+  // image within target_error (relative RMSE against the converged image); error_budget.h.
+  bool automatic_quality = false;
+  float target_error = 0.01f;
 };
 
 // An analytic sphere, tessellated at render time from its size on screen (primitives.h).

@@ -42,6 +42,12 @@ void validate_render_settings(const RenderSettings& r, const std::string& source
   check(r.threads, 0, 1024, "render.threads");
   check(r.spectral, 0, kMaxSpectralBins, "render.spectral");
   check(r.area_samples, 0, 65536, "render.area_samples");
+  if (!(r.tessellation_px >= kMinTessellationPx && r.tessellation_px <= kMaxTessellationPx))
+    throw SceneError(source + ": render.tessellation_px: must be in [" + std::to_string(kMinTessellationPx) + ", " +
+                     std::to_string(kMaxTessellationPx) + "]");
+  if (!(r.target_error >= kMinTargetError && r.target_error <= kMaxTargetError))
+    throw SceneError(source + ": render.target_error: must be in [" + std::to_string(kMinTargetError) + ", " +
+                     std::to_string(kMaxTargetError) + "]");
   // The frame is 12 bytes a pixel (plus a copy when written): refuse up front what the machine
   // cannot hold, rather than be killed by the out-of-memory handler halfway through.
   double bytes = 2.0 * 12.0 * double(r.width) * double(r.height);
@@ -118,7 +124,9 @@ struct Loader {
   }
 
   void render(const JsonField& f) {
-    f.warn_unknown_keys({"shading", "shadows", "spp", "seed", "threads", "spectral", "area_samples", "ray_packets"}, scene.warnings);
+    f.warn_unknown_keys({"shading", "shadows", "spp", "seed", "threads", "spectral", "area_samples", "ray_packets",
+                         "tessellation_px", "quality", "target_error"},
+                        scene.warnings);
     RenderSettings& r = scene.render;
     if (auto v = f.find("shading")) r.shading = parse_shading_mode(v->one_of({"phong", "gouraud", "flat"}), v->path());
     if (auto v = f.find("shadows")) r.shadows = v->boolean();
@@ -128,6 +136,11 @@ struct Loader {
     if (auto v = f.find("spectral")) r.spectral = int(v->integer(0, kMaxSpectralBins));
     if (auto v = f.find("area_samples")) r.area_samples = int(v->integer(0, 65536));
     if (auto v = f.find("ray_packets")) r.ray_packets = v->boolean();
+    if (auto v = f.find("tessellation_px")) r.tessellation_px = float(v->number_in(kMinTessellationPx, kMaxTessellationPx));
+    if (auto v = f.find("quality")) r.automatic_quality = v->one_of({"fixed", "auto"}) == "auto";
+    if (auto v = f.find("target_error")) r.target_error = float(v->number_in(kMinTargetError, kMaxTargetError));
+    if (r.automatic_quality && r.area_samples > 0)
+      f.fail("area_samples and \"quality\": \"auto\" exclude each other (auto chooses every light's samples)");
   }
 
   // A numeric matrix from a JSON list of rows or from an {"$array": k} handed over beside it.

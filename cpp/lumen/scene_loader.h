@@ -30,6 +30,8 @@ Scene load_scene(const nlohmann::json& doc, const std::string& source, const std
 // Limits shared by the loader and by command-line / Python overrides.
 inline constexpr int kMaxImageSide = 32768;
 inline constexpr int kMaxSpp = 1024;
+inline constexpr float kMinTessellationPx = 0.01f, kMaxTessellationPx = 100.0f;
+inline constexpr float kMinTargetError = 1e-4f, kMaxTargetError = 0.5f;
 void validate_render_settings(const RenderSettings& r, const std::string& source);
 ShadingMode parse_shading_mode(const std::string& name, const std::string& where);
 

@@ -18,6 +18,7 @@ namespace lumen {
 // sample's shadow rays, its share's visible weight. An "owner" names one of them:
 static constexpr uint32_t kGouraudRay = 0x80000000u;  // | index into ShadingScratch::gouraud
 static constexpr uint32_t kBatchRay = 0x40000000u;    // | BatchModel << 28 | index in its batch
+static constexpr uint32_t kPilotRay = 0xC0000000u;    // | index into ShadingScratch::pilots
 static uint32_t batch_owner(size_t model, size_t i) { return kBatchRay | uint32_t(model) << 28 | uint32_t(i); }
 
 static void add_radiance(ShadingScratch& sc, uint32_t owner, rgb c) {
@@ -233,13 +234,98 @@ static size_t trace_batch(const FrameShading& f, ShadingScratch& sc) {
   for (size_t r = 0; r < n; ++r) {
     if (!sc.visible[r]) continue;
     const uint32_t owner = sc.ray_owner[r];
-    if (owner & kGouraudRay) sc.gouraud[owner & ~kGouraudRay].visible += sc.ray_contribution[r].x;
+    if ((owner & kPilotRay) == kPilotRay) sc.pilots[owner & ~kPilotRay].add(sc.ray_contribution[r]);
+    else if (owner & kGouraudRay) sc.gouraud[owner & ~kGouraudRay].visible += sc.ray_contribution[r].x;
     else add_radiance(sc, owner, sc.ray_contribution[r]);
   }
   sc.rays.clear();
   sc.ray_owner.clear();
   sc.ray_contribution.clear();
   return n;
+}
+
+// Area light l under an error budget ε (error_budget.h), at every visible sample of the tile: a
+// pilot of a few points (f.pilot_light[l]) first; then the samples whose pilots vary most take
+// the light's own N points through `light_sample` (the fixed path), until the tile's expected
+// squared error, Σ of the pilots' squared standard errors (k/N of it where refined), is within
+// ε² · Σ (the light's mean)². Each tile within it, the image is too.
+template <class Fixed>
+static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc, size_t l,
+                                Fixed&& light_sample, size_t& rays_traced) {
+  const ViewLight& pilot = *f.pilot_light[l];
+  const bool shadowed = f.tracer && f.lights[l].casts_shadows;
+  const auto* area = std::get_if<AreaLight>(&f.lights[l].model);
+  const bool closed_form = area && area->is_planar() && area->method == AreaLight::Method::automatic;
+  sc.pilots.clear();
+  auto start = [&](const SurfaceSample& s, uint32_t owner) {
+    const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
+    if (mode == ShadingMode::gouraud) return light_sample(s, owner);  // the vertices' lighting, as fixed
+    const ivec2 pos = vis.position[s.sample];
+    const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
+    PilotSample p{s, owner, mode};
+    const uint32_t index = uint32_t(sc.pilots.size());
+    for (int k = 0; k < pilot.sample_count(); ++k) {
+      const LightPoint x = pilot.point(k, pattern);
+      const LightSample ls = pilot.sample_from(s.p, x);
+      const rgb c = light_contribution(f, s, l, x, ls, mode, Lobe::all);
+      ++p.points;
+      if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;
+      if (closed_form) p.add_specular(light_contribution(f, s, l, x, ls, mode, Lobe::specular));
+      ++p.rays;
+      if (!shadowed) {
+        p.add(c);
+        continue;
+      }
+      sc.rays.push_back(shadow_ray(f, s, l, x, ls, mode));
+      sc.ray_owner.push_back(kPilotRay | index);
+      sc.ray_contribution.push_back(c);
+    }
+    sc.pilots.push_back(p);
+    if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
+  };
+  for (size_t m = 0; m < std::size(sc.batches); ++m)
+    for (size_t i = 0; i < sc.batches[m].size(); ++i) start(sc.batches[m].surface(i), batch_owner(m, i));
+  for (size_t si = 0; si < sc.surface_count; ++si)
+    if (!sc.surfaces[si].black) start(sc.surfaces[si], sc.surfaces[si].sample);
+  rays_traced += trace_batch(f, sc);
+  for (PilotSample& p : sc.pilots) p.whole = closed_form && p.seen == p.rays;
+  if (f.pilot_pass) {
+    sc.pilot_square_sum.resize(f.lights.size(), 0.0);
+    sc.pilot_count.resize(f.lights.size(), 0.0);
+    for (const PilotSample& p : sc.pilots) sc.pilot_square_sum[l] += p.mean() * p.mean(), sc.pilot_count[l] += 1.0;
+    return;
+  }
+  // The tile's share of the frame's squared error: ε² times its samples' squared means, or, when
+  // the pilot pass measured it, its sample count times the frame's mean square (so that bright
+  // tiles leave room for dark ones, as the image's relative RMSE does).
+  const double budget = f.scene->render.target_error;
+  const double frame = l < f.pilot_mean_square.size() ? f.pilot_mean_square[l] : 0.0;
+  const double kept = double(pilot.sample_count()) / double(f.lights[l].sample_count());  // variance left
+  double error = 0.0, allowed = 0.0;
+  sc.pilot_order.resize(sc.pilots.size());
+  for (size_t i = 0; i < sc.pilots.size(); ++i) {
+    error += sc.pilots[i].variance_of_mean();
+    allowed += budget * budget * (frame > 0.0 ? frame : sc.pilots[i].mean() * sc.pilots[i].mean());
+    sc.pilot_order[i] = uint32_t(i);
+  }
+  std::sort(sc.pilot_order.begin(), sc.pilot_order.end(), [&](uint32_t a, uint32_t b) {
+    return sc.pilots[a].variance_of_mean() > sc.pilots[b].variance_of_mean();
+  });
+  for (size_t r = 0; r < sc.pilot_order.size() && error > allowed && kept < 1.0; ++r) {
+    PilotSample& p = sc.pilots[sc.pilot_order[r]];
+    error -= p.variance_of_mean() * (1.0 - kept);
+    p.refine = true;
+  }
+  for (const PilotSample& p : sc.pilots) {
+    if (p.refine) {
+      light_sample(p.surface, p.owner);  // penumbra or near field: the light's own points
+      continue;
+    }
+    if (p.whole)  // seen whole: the diffuse part in closed form
+      add_radiance(sc, p.owner, exact_diffuse(f, p.surface, l, p.mode) + p.specular);
+    else
+      add_radiance(sc, p.owner, p.reached);
+  }
 }
 
 // Emission and ambient light: Le + Ia·ka (in RGB, or summed over the wavelengths).
@@ -256,7 +342,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
   const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
   // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
-  size_t count = 0;
+  size_t& count = sc.surface_count;
+  count = 0;
   bool batch_shadows = false;
   for (const ViewLight& light : f.lights) batch_shadows = batch_shadows || (f.tracer && light.casts_shadows && batchable(light));
   reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, batch_shadows);
@@ -336,6 +423,13 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       // Memory stays bounded whatever spp x samples: trace what has gathered so far.
       if (sc.rays.size() >= kMaxRayBatch) rays_traced += trace_batch(f, sc);
     };
+    if (f.pilot_pass && !(l < f.pilot_light.size() && f.pilot_light[l])) continue;
+    if (l < f.pilot_light.size() && f.pilot_light[l]) {  // quality "auto": adaptive sampling (error_budget.h)
+      adaptive_area_light(f, vis, sc, l, light_sample, rays_traced);
+      rays_traced += trace_batch(f, sc);
+      for (const GouraudShare& g : sc.gouraud) sc.radiance[g.sample] += g.lighting * (g.visible / g.total);
+      continue;
+    }
     for (size_t m = 0; m < std::size(sc.batches); ++m) {
       SampleBatch& b = sc.batches[m];
       if (b.size() == 0) continue;

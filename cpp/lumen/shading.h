@@ -7,6 +7,8 @@
 // Visibility (shadow rays) is always decided at the sample, so shadow outlines are exact in
 // every mode. Rays are gathered per tile and light and traced in coherent packets.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -39,6 +41,11 @@ struct FrameShading {
   std::vector<float> material_exponent;                   // per material: specular_exponent()
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
+  // Per light, under quality "auto": the pilot that adaptive sampling starts with (error_budget.h),
+  // and the frame's mean of the pilots' squared luminance, measured by a pilot pass (0: unknown).
+  std::vector<std::optional<ViewLight>> pilot_light;
+  std::vector<double> pilot_mean_square;
+  bool pilot_pass = false;  // only the pilots, to measure pilot_mean_square (nothing else is lit)
 };
 
 // Fills the per-material parts of `f` (tangents, spectral parameters) for this frame.
@@ -60,9 +67,45 @@ struct GouraudShare {
   rgb lighting;
   float visible, total;
 };
+// A sample's pilot of an adaptively sampled area light: what its points reached, and the sums of
+// their luminance and its square, for the standard error of their mean.
+struct PilotSample {
+  SurfaceSample surface;
+  uint32_t owner;  // where its radiance adds up (shading.cpp)
+  ShadingMode mode;
+  int points = 0, rays = 0, seen = 0;  // points; those that reflect light (a ray each); rays not occluded
+  rgb reached{0.0f}, specular{0.0f};   // Σ f·cos·E⊥ of the points seen; Σ of the specular lobe of all rays
+  double sum_y = 0.0, sum_y2 = 0.0, specular_y = 0.0, specular_y2 = 0.0;
+  bool whole = false;   // seen whole by a polygonal light: the diffuse part is taken in closed form
+  bool refine = false;  // takes the light's own points after all
+  static double luminance(rgb c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+  void add(rgb c) {
+    reached += c;
+    const double y = luminance(c);
+    sum_y += y, sum_y2 += y * y, ++seen;
+  }
+  void add_specular(rgb c) {
+    specular += c;
+    const double y = luminance(c);
+    specular_y += y, specular_y2 += y * y;
+  }
+  double mean() const { return sum_y / std::max(points, 1); }
+  // The squared standard error of the estimate (of the specular lobe alone when the diffuse part
+  // is exact), the points taken as independent: an upper bound for stratified ones.
+  double variance_of_mean() const {
+    const double s = whole ? specular_y : sum_y, s2 = whole ? specular_y2 : sum_y2;
+    const double m = s / std::max(points, 1);
+    return std::max(0.0, (s2 - double(points) * m * m) / std::max(points - 1, 1)) / std::max(points, 1);
+  }
+};
+
 struct ShadingScratch {
   std::vector<GouraudShare> gouraud;
   std::vector<SurfaceSample> surfaces;
+  size_t surface_count = 0;  // this tile's, surfaces[0, surface_count)
+  std::vector<PilotSample> pilots;
+  std::vector<uint32_t> pilot_order;
+  std::vector<double> pilot_square_sum, pilot_count;  // per light, over a pilot pass's tiles
   std::vector<ShadowRay> rays;
   ShadowRayBatch batch_rays;  // a batch's shadow rays
   std::vector<uint32_t> ray_owner;

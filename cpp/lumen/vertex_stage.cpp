@@ -39,7 +39,7 @@ std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms
     vec3 c = vec3(t.view_from_world * world_from_model * vec4(0, 0, 0, 1));
     float r = o.sphere.radius * max_scale(o.world_from_model);
     float depth = std::max(glm::length(c) - r, 1e-6f);
-    segments[i] = sphere_segments(std::min(r * t.focal_px / depth, 1e7f));
+    segments[i] = sphere_segments(std::min(r * t.focal_px / depth, 1e7f), scene.render.tessellation_px);
     total += double(segments[i]) * segments[i];
   }
   const double shrink = total > kSphereTriangleBudget ? std::sqrt(kSphereTriangleBudget / total) : 1.0;

@@ -223,7 +223,7 @@ def run_shadow_rate(args: argparse.Namespace) -> int:
         rays = stats["shadow_rays"]
         raw = replay["rays"] / replay["seconds"] if replay["seconds"] > 0 else math.nan
         cost = statistics.median(on) - statistics.median(off)
-        in_render = rays / cost if cost > 0 else math.inf
+        in_render = rays / cost if cost > 0 else math.nan  # (tiny scenes: within the timing noise)
         t.row(stats["triangles"], rays, raw / 1e6, in_render / 1e6, in_render / raw, statistics.median(inside) / 1e6)
         if replay["rays"] != rays:
             print(f"  (the replay recorded {replay['rays']:,} rays, the render traced {rays:,})")

@@ -1,0 +1,134 @@
+#include "error_budget.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "batched_lighting.h"
+#include "materials/fresnel.h"
+
+namespace lumen {
+
+static std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+
+float schlick_largest_error(const FresnelTerm& f) {
+  using Kind = FresnelTerm::Kind;
+  if (f.metal || f.dispersive || (f.kind != Kind::dielectric && f.kind != Kind::conductor)) return 0.0f;
+  const Kind schlick = f.kind == Kind::dielectric ? Kind::dielectric_schlick : Kind::conductor_schlick;
+  float worst = 0.0f;
+  constexpr int kSteps = 1024;  // the error peaks near grazing (~84°): a fine grid in cos θ
+  for (int ch = 0; ch < 3; ++ch)
+    for (int i = 0; i <= kSteps; ++i) {
+      const float c = float(i) / float(kSteps);
+      const float exact = FresnelTerm::eval(f.kind, c, f.ior[ch], f.eta[ch], f.k[ch]);
+      const float approx = FresnelTerm::eval(schlick, c, f.ior[ch], f.eta[ch], f.k[ch]);
+      worst = std::max(worst, std::fabs(approx - exact));
+    }
+  return worst;
+}
+
+void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices) {
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    FresnelTerm& f = scene.materials[i].fresnel;
+    if (f.kind != FresnelTerm::Kind::dielectric && f.kind != FresnelTerm::Kind::conductor) continue;
+    if (f.metal || f.dispersive) continue;
+    const float err = schlick_largest_error(f);
+    const bool schlick = err <= budget;
+    if (schlick)
+      f.kind = f.kind == FresnelTerm::Kind::dielectric ? FresnelTerm::Kind::dielectric_schlick
+                                                       : FresnelTerm::Kind::conductor_schlick;
+    choices.push_back("materials[" + std::to_string(i) + "]: " + (schlick ? "Schlick's" : "exact") +
+                      format(" Fresnel (Schlick's largest error %.4f)", err));
+  }
+}
+
+int adaptive_sample_count(float omega, int spp, float budget) {
+  const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
+  const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
+  return int(std::clamp(std::ceil(n), 8.0, 1024.0));
+}
+
+AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
+                              std::string& choice) {
+  // The light's centre, reach and area in view space.
+  const vec3 centre(light.frame_from_light * vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  const mat3 m(light.frame_from_light);
+  const float scale = std::max({glm::length(m[0]), glm::length(m[1]), glm::length(m[2])});
+  const float reach = scale * (light.shape == AreaLight::Shape::rectangle || light.shape == AreaLight::Shape::tube
+                                   ? std::sqrt(2.0f) : 1.0f);
+  float area = 0.0f;
+  for (int k = 0; k < light.samples; ++k) area += light.sample(k, 0).area;
+  // The nearest surface that is not the light's own, and, for a one-sided planar light, lies in
+  // front of it (behind, it gets nothing).
+  const vec3 facing = light.is_planar() && !light.two_sided ? light.emitter_normal : vec3(0.0f);
+  float nearest = std::numeric_limits<float>::infinity();
+  for (size_t t = 0; t < g.triangles.size(); ++t) {
+    if (int(g.triangle_object[t]) == emitter) continue;
+    for (int k = 0; k < 3; ++k) {
+      const vec3 to = g.position[g.triangles[t][k]] - centre;
+      if (glm::dot(to, facing) < 0.0f) continue;
+      nearest = std::min(nearest, glm::length(to));
+    }
+  }
+  const float d = std::max(nearest - reach, 1e-3f * reach);
+  const float omega = std::isfinite(d) ? std::min(2.0f * glm::pi<float>(), area / (d * d)) : 0.0f;
+  AreaLightPlan plan;
+  plan.adaptive = true;
+  plan.samples = adaptive_sample_count(omega, spp, budget);
+  choice = format("adaptive: %.0f points first, %.0f where the tile's error needs them (solid angle %.3g sr", plan.pilot,
+                  plan.samples, omega) +
+           format(" from the nearest surface, %.3g away)", d);
+  return plan;
+}
+
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
+                           float budget, std::string& choice) {
+  const Object& object = scene.objects[o];
+  if (object.shading) {
+    choice = "its own shading mode";
+    return *object.shading;
+  }
+  // Gouraud is within the budget only on triangles below a pixel whose normals turn little under
+  // the material's highlight; and it saves time only where a vertex is lit for many samples.
+  const Material& m = scene.materials[size_t(object.material)];
+  const float n = std::max(1.0f, specular_exponent(m));
+  float widest = 0.0f;  // the largest angle between the vertex normals of one triangle [rad]
+  double pixels = 0.0;  // the area the triangles cover on screen
+  const size_t first = g.object_first_triangle[o], end = g.object_first_triangle[o + 1];
+  for (size_t t = first; t < end; ++t) {
+    const uvec3 v = g.triangles[t];
+    for (int a = 0; a < 3; ++a) {
+      const float c = glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]);
+      widest = std::max(widest, std::acos(std::clamp(c, -1.0f, 1.0f)));
+    }
+    vec2 s[3];
+    bool in_front = true;
+    for (int a = 0; a < 3; ++a) {
+      const vec3 p = g.position[v[a]];
+      in_front = in_front && p.z < 0.0f;
+      s[a] = vec2(p.x, p.y) * (focal_px / std::max(-p.z, 1e-6f));
+    }
+    if (in_front) pixels += 0.5 * std::fabs(double((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x)));
+  }
+  const double triangles = double(end - first), vertices = 0.5 * triangles;
+  const float error = (n + 1.0f) * widest * widest / 8.0f;
+  const bool accurate = error <= budget && pixels <= triangles;  // sub-pixel triangles
+  const bool cheaper = !batched_lights && vertices < 0.25 * pixels;
+  const bool gouraud = accurate && cheaper;
+  choice = std::string(gouraud ? "Gouraud" : "Phong") +
+           format(" shading (%.3g triangles over %.3g pixels; Gouraud's normal error bound %.3g)", triangles, pixels,
+                  error);
+  return gouraud ? ShadingMode::gouraud : ShadingMode::phong;
+}
+
+bool anything_can_occlude(const Scene& scene) {
+  // A convex surface shadows none of itself that N·L > 0 does not already darken.
+  return !(scene.objects.size() == 1 && !scene.objects[0].mesh);
+}
+
+}  // namespace lumen

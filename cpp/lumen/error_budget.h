@@ -1,0 +1,55 @@
+// The error budget, render "quality": "auto": each material, light and object takes the cheapest
+// method that keeps the image within render.target_error ε (the relative RMSE against the
+// converged image of the same scene), and says what it took (RenderStats::choices).
+//   materials    Schlick's Fresnel where its largest error over every angle of incidence, at the
+//                material's index (or its conductor's η + ik), is within ε; else the exact form.
+//   area lights  adaptive shadow sampling: a 4-point pilot at each shading sample, kept where its
+//                relative standard error is within ε (and then, for a polygonal light seen whole,
+//                Lambert's closed form for the diffuse part); elsewhere, in penumbrae and in the
+//                near field, N points, with N from ε and the light's solid angle Ω from the
+//                nearest surface:  N = ⌈(½·√f / ε)^(4/3) / spp⌉,  f = clamp(½·√(Ω/2π), 0.02, 0.3)
+//                the share of pixels in penumbra, and a pixel's error in a penumbra ~ ½·N^(-3/4)
+//                with stratified points (Mitchell, "Consequences of stratified sampling in
+//                graphics", SIGGRAPH 1996).
+//   objects      Phong shading (at the sample): Gouraud is taken only where it is both within ε,
+//                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
+//                the material's exponent n (the interpolation error of a quadratic), and cheaper:
+//                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
+//   shadows      no BVH and no shadow ray when nothing can occlude: a single convex object.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "light.h"
+#include "scene.h"
+#include "vertex_stage.h"
+
+namespace lumen {
+
+// Schlick's largest |F_schlick − F_exact| over cos θ ∈ [0, 1], over the channels (0 when the
+// material has no Fresnel term or has Schlick's already; measured data: not replaced).
+float schlick_largest_error(const FresnelTerm& f);
+
+// Replaces the exact Fresnel terms that Schlick's approximates within the budget.
+void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices);
+
+struct AreaLightPlan {
+  bool adaptive = false;
+  int pilot = 4;    // points per shading sample first
+  int samples = 0;  // points where the pilot is not enough
+};
+// The plan of area light `light` (view space) for a frame of `g`; `emitter`: the light's own
+// object (excluded from the nearest surface), or -1.
+AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
+                              std::string& choice);
+// The sample count of that plan for a light of solid angle `omega` [sr] from its nearest surface.
+int adaptive_sample_count(float omega, int spp, float budget);
+
+// The shading mode of object o under the budget (its own mode when it gives one).
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
+                           float budget, std::string& choice);
+
+// Whether any surface of the scene can shadow another (false: one convex object).
+bool anything_can_occlude(const Scene& scene);
+
+}  // namespace lumen

@@ -1,0 +1,129 @@
+"""render "quality": "auto" (cpp/lumen/error_budget.h): the image stays within target_error (the
+relative RMSE against a converged render) while the methods chosen are cheaper than the fixed
+ones, and the choices are reported; bad settings are refused naming the field."""
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lumen_cpp
+from lumen_binary import LUMEN
+
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
+SIZE = {"width": 96, "height": 96}
+
+
+def scene_doc(name: str) -> dict:
+    return json.loads((SCENES / name).read_text())
+
+
+def with_budget(doc: dict, target: float) -> dict:
+    d = copy.deepcopy(doc)
+    d.setdefault("render", {}).update(quality="auto", target_error=target)
+    return d
+
+
+def relative_rmse(img, ref) -> float:
+    img, ref = np.asarray(img, np.float64), np.asarray(ref, np.float64)
+    return float(np.sqrt(np.mean((img - ref) ** 2)) / np.sqrt(np.mean(ref ** 2)))
+
+
+@pytest.fixture(scope="module")
+def cornell_area_reference():
+    return np.asarray(lumen_cpp.render(str(SCENES / "cornell_area.json"), area_samples=4096, **SIZE))
+
+
+@pytest.mark.parametrize("target", [0.05, 0.005])
+def test_auto_meets_its_budget_with_fewer_rays_than_its_own_sample_count(cornell_area_reference, target):
+    doc = scene_doc("cornell_area.json")
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target), base_dir=SCENES), report=True,
+                                   **SIZE)
+    assert np.isfinite(img).all()
+    err = relative_rmse(img, cornell_area_reference)
+    assert err <= target, (err, report["choices"])
+    light = next(c for c in report["choices"] if c.startswith("lights[0]: adaptive"))
+    n = int(light.split(", ")[1].split()[0])  # "... 4 points first, N where ..."
+    assert n >= 8
+    # Fixed at the same N everywhere, the light would cost N rays a lit sample: auto spends far
+    # fewer (the pilot's 4, and N only where the tile's error needs them).
+    fixed = lumen_cpp.render(str(SCENES / "cornell_area.json"), area_samples=n, report=True, **SIZE)[1]
+    share = 0.65 if n >= 32 else 1.0
+    assert report["shadow_rays"] < share * fixed["shadow_rays"], (n, report["shadow_rays"], fixed["shadow_rays"])
+
+
+def test_a_tighter_budget_gives_a_smaller_error(cornell_area_reference):
+    doc = scene_doc("cornell_area.json")
+    errors = []
+    for target in (0.1, 0.003):
+        img = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target), base_dir=SCENES), **SIZE)
+        errors.append(relative_rmse(img, cornell_area_reference))
+    assert errors[1] < errors[0], errors
+
+
+def test_fresnel_is_schlicks_only_where_its_error_is_within_the_budget():
+    glass = {"model": "microfacet", "distribution": "ggx", "roughness": 0.3, "ior": 1.5, "kd": [0.2] * 3}
+    doc = {"camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "fov_deg": 40},
+           "materials": {"glass": glass},
+           "objects": [{"type": "sphere", "radius": 1, "material": "glass"}],
+           "lights": [{"type": "point", "position": [2, 2, 3], "intensity": [10, 10, 10]}]}
+    chose = {}
+    for target in (0.01, 0.05):  # Schlick's largest error at η = 1.5 is 0.036
+        report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True, width=32,
+                                  height=32)[1]
+        chose[target] = next(c for c in report["choices"] if c.startswith("materials[0]"))
+    assert "exact Fresnel" in chose[0.01] and "Schlick's Fresnel" in chose[0.05], chose
+    assert "0.03" in chose[0.05]  # the measured largest error is reported
+
+
+def test_a_lone_sphere_needs_no_shadow_rays():
+    doc = {"camera": {"eye": [0, 0, 4], "target": [0, 0, 0], "fov_deg": 40},
+           "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},
+           "objects": [{"type": "sphere", "radius": 1, "material": "m"}],
+           "lights": [{"type": "point", "position": [3, 2, 3], "intensity": [20, 20, 20]}]}
+    fixed, f_report = lumen_cpp.render(lumen_cpp.load_scene(doc), report=True, **SIZE)
+    auto, a_report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.01)), report=True, **SIZE)
+    assert f_report["shadow_rays"] > 0 and a_report["shadow_rays"] == 0
+    assert any(c.startswith("shadows: no BVH") for c in a_report["choices"])
+    # The sphere shadows none of itself that N·L does not already darken.
+    assert relative_rmse(auto, fixed) < 1e-3
+
+
+def test_tessellation_px_sets_the_spheres_facets():
+    doc = scene_doc("spheres.json")
+    counts = []
+    for px in (0.1, 0.5, 2.0):
+        d = copy.deepcopy(doc)
+        d.setdefault("render", {})["tessellation_px"] = px
+        scene = lumen_cpp.load_scene(d, base_dir=SCENES)
+        counts.append(lumen_cpp.render(scene, report=True, width=512, height=512)[1]["triangles"])
+    assert counts[0] > counts[1] > counts[2], counts
+
+
+@pytest.mark.parametrize("render, field", [
+    ({"quality": "best"}, "render.quality"),
+    ({"quality": "auto", "target_error": 0.0}, "render.target_error"),
+    ({"quality": "auto", "target_error": 2}, "render.target_error"),
+    ({"quality": "auto", "area_samples": 16}, "area_samples"),
+    ({"tessellation_px": -1}, "render.tessellation_px"),
+])
+def test_bad_settings_name_the_field(render, field):
+    doc = scene_doc("cornell_area.json")
+    doc["render"] = {**doc.get("render", {}), **render}
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        lumen_cpp.load_scene(doc, base_dir=SCENES)
+
+
+@pytest.mark.skipif(LUMEN is None, reason="the lumen binary is not built")
+def test_the_binary_reports_the_choices(tmp_path):
+    path = tmp_path / "auto.json"
+    doc = with_budget(scene_doc("cornell_area.json"), 0.05)
+    path.write_text(json.dumps(doc).replace('"file": "', f'"file": "{SCENES}/'))
+    p = subprocess.run([LUMEN, str(path), "-o", str(tmp_path / "out.png"), "--width", "48", "--height", "48",
+                        "--report"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "lumen: chose lights[0]: adaptive" in p.stderr
