@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Literal, Mapping, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from ._core import ImageWriteError, RenderCancelled, Scene
@@ -22,12 +23,19 @@ from .image import Image
 from .progress import ProgressBar
 from .trimesh_io import from_trimesh
 
+if TYPE_CHECKING:
+    from ._core import _RenderReport
+
 __version__ = "0.1.0"
 __all__ = ["Scene", "Image", "load_scene", "render", "save_image", "brdf", "ImageWriteError", "RenderCancelled",
            "render_many", "from_trimesh", "__version__"]
 
+_FilePath = str | os.PathLike[str]
+_SceneSource = Scene | _FilePath | Mapping[str, Any]
+_Progress = bool | Callable[[float], object] | None
 
-def load_scene(path_or_dict: str | os.PathLike | Mapping[str, Any], base_dir: str | os.PathLike | None = None) -> Scene:
+
+def load_scene(path_or_dict: _FilePath | Mapping[str, Any], base_dir: _FilePath | None = None) -> Scene:
     """Load and validate a scene.
 
     path_or_dict: a JSON scene file, or a dict in the same format. In a dict, a mesh object may
@@ -48,15 +56,24 @@ def load_scene(path_or_dict: str | os.PathLike | Mapping[str, Any], base_dir: st
     return scene
 
 
-def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *,
-           progress: bool | Callable[[float], Any] | None = None, report: bool = False, **overrides: Any):
+@overload
+def render(scene: _SceneSource, *, progress: _Progress = None, report: Literal[False] = False,
+           **overrides: Any) -> Image: ...
+@overload
+def render(scene: _SceneSource, *, progress: _Progress = None, report: Literal[True],
+           **overrides: Any) -> tuple[Image, _RenderReport]: ...
+def render(scene: _SceneSource, *, progress: _Progress = None, report: bool = False,
+           **overrides: Any) -> Image | tuple[Image, _RenderReport]:
     """Render a scene to an Image: a linear float32 numpy array of shape (H, W, 3), row 0 at the top.
 
+    The values are the radiance the camera sees, in the scene's units: W/(m²·sr) for lights in
+    W/sr (point, spot) and W/m² (directional) (docs/scene-format.md, Materials).
     scene: a Scene, or anything load_scene takes.
-    overrides: width, height, spp, shading ("flat" | "gouraud" | "phong"), shadows (bool),
-      threads (0: all cores), seed, spectral (wavelength bins, 0: RGB), area_samples (samples
-      of every area light, 0: their own), ray_packets (False: shadow rays one by one, to
-      compare); they apply to this render only.
+    overrides: width, height (pixels), spp (samples per pixel, 1..1024), shading ("flat" |
+      "gouraud" | "phong"), shadows (bool), threads (0: all cores), seed (of the sample
+      patterns, 0..2^53), spectral (wavelength bins over 380-780 nm, 0: RGB), area_samples
+      (points per area light, 0: each light's own), ray_packets (False: shadow rays one by one,
+      to compare); they apply to this render only, an unknown one raises TypeError.
     progress: True shows a tqdm progress bar (tqdm.auto: a widget in Jupyter, text on stderr;
       needs tqdm). A callable is called with the fraction done (0..1) about every 50 ms; return
       False to cancel (RenderCancelled). Ctrl-C interrupts the render with KeyboardInterrupt.
@@ -88,20 +105,24 @@ def render(scene: Scene | str | os.PathLike | Mapping[str, Any], *,
         result = _core.render(scene, progress=None if progress is False else progress, report=report, **overrides)
     else:
         raise TypeError(f"render: progress must be True, a callable or None, got {progress!r}")
-    pixels, stats = result if report else (result, None)
-    image = Image(pixels, exposure=scene.exposure, tonemap=scene.tonemap)
-    return (image, stats) if report else image
+    if isinstance(result, tuple):
+        pixels, stats = result
+        return Image(pixels, exposure=scene.exposure, tonemap=scene.tonemap), stats
+    return Image(result, exposure=scene.exposure, tonemap=scene.tonemap)
 
 
-def save_image(image: np.ndarray, path: str | os.PathLike, exposure: float | None = None,
+def save_image(image: npt.ArrayLike, path: _FilePath, exposure: float | None = None,
                tonemap: str | None = None) -> None:
-    """Write an (H, W, 3) linear image; the extension chooses the format.
+    """Write an (H, W, 3) linear image; the extension of `path` chooses the format.
 
-    .png: 8-bit sRGB. Each value is multiplied by 2^exposure (exposure in stops, |exposure| ≤ 64),
-      mapped to [0, 1] by tonemap, then sRGB-encoded: "clamp" (values ≥ 1 are white), "reinhard"
-      (x / (1 + x) per channel) or "aces" (Narkowicz's fit of ACES). NaN → 0, +inf → 1.
-      Not given: the Image's own (its scene's image.exposure and image.tonemap), else 0 and "clamp".
-    .npy, .exr: float32, the linear values unchanged (exposure and tonemap are then an error).
+    image: the linear RGB values, (H, W, 3) (an Image, or any array).
+    path: .png: 8-bit sRGB; .npy, .exr: float32, the linear values unchanged.
+    exposure: PNG only, in stops: each value is multiplied by 2^exposure (|exposure| ≤ 64).
+    tonemap: PNG only, how the exposed values map to [0, 1] before the sRGB encoding: "clamp"
+      (values ≥ 1 are white), "reinhard" (x / (1 + x) per channel) or "aces" (Narkowicz's fit
+      of ACES). NaN → 0, +inf → 1.
+    exposure and tonemap not given: the Image's own (its scene's image.exposure and
+    image.tonemap), else 0 and "clamp"; given for a .npy or .exr, they are an error (ValueError).
     The file appears only once complete; a failed write raises ImageWriteError (an OSError).
     """
     image_array = np.asarray(image)
@@ -120,15 +141,17 @@ def _check_png_only(path: str, exposure: float | None, tonemap: str | None, what
         raise ValueError(f"{what} shape 8-bit output: write a .png (\"{path}\" keeps the linear values)")
 
 
-def brdf(material: Mapping[str, Any], wi, wo, n, tangent=None, spectral: int = 0) -> np.ndarray:
+def brdf(material: Mapping[str, Any], wi: npt.ArrayLike, wo: npt.ArrayLike, n: npt.ArrayLike,
+         tangent: npt.ArrayLike | None = None, spectral: int = 0) -> npt.NDArray[np.float32]:
     """The BRDF f(wi, wo) of a material, in linear RGB [1/sr], evaluated in C++.
 
     material: a material as in a scene's "materials" (e.g. {"model": "microfacet", ...}).
-    wi, wo, n: unit vectors, arrays of shape (N, 3) or (3,) (broadcast against each other):
-      wi toward the light, wo toward the eye, n the surface normal.
+    wi, wo, n: unit vectors, arrays of shape (N, 3) or (3,) (broadcast against each other), in
+      any one frame: wi toward the light, wo toward the eye, n the surface normal.
     tangent: (N, 3) or (3,) tangent directions for anisotropic models ("ward"), projected onto
       the surface; default: the material's "tangent", else any direction in the surface.
-    spectral: wavelength bins (0: RGB, except materials that depend on the wavelength).
+    spectral: wavelength bins over 380-780 nm (0: RGB, except the materials that depend on the
+      wavelength, which use 16).
     Returns an (N, 3) float32 array; 0 where wi or wo is below the surface.
     """
     arrays = [np.atleast_2d(np.asarray(a, dtype=np.float32)) for a in (wi, wo, n)]

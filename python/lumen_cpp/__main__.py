@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     chart.add_parser(sub)
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        return int(args.run(args))
     except (ValueError, OSError, RuntimeError) as e:
         print(f"lumen: error: {e}", file=sys.stderr)
         return 1

@@ -1,23 +1,49 @@
-"""Type stubs for the compiled module lumen_cpp._core (cpp/bindings.cpp)."""
-from typing import Any, Callable
+"""Type stubs for the compiled module lumen_cpp._core (cpp/bindings.cpp).
+
+Every public name of the module is here, and nothing else public: tests/python/test_typing.py
+checks both ways, and runs mypy's stubtest against the compiled module when mypy is installed.
+Names with a leading underscore exist only for typing.
+"""
+from typing import Any, Callable, Literal, TypedDict, overload
 
 import numpy as np
 import numpy.typing as npt
 
+_FloatImage = npt.NDArray[np.float32]  # (H, W, 3), linear RGB, row 0 at the top
+_Progress = Callable[[float], object]  # called with the fraction done; a false return cancels
+
 class RenderCancelled(RuntimeError): ...
 class ImageWriteError(OSError): ...
 
-MAX_EXPOSURE_STOPS: float  # |exposure| ≤ this (64)
+MAX_EXPOSURE_STOPS: float  # |exposure| ≤ this (64 stops)
+
+class _RenderReport(TypedDict):
+    """render(report=True)'s dict: the time per stage in ms and the counts."""
+
+    ms_total: float
+    ms_vertex: float
+    ms_setup: float
+    ms_bvh: float
+    bvh_built: bool
+    ms_tiles: float
+    thread_ms_raster: float  # summed over threads
+    thread_ms_shade: float  # summed over threads
+    thread_ms_shadow_rays: float  # part of thread_ms_shade: inside Embree
+    triangles: int
+    raster_triangles: int
+    samples: int
+    shadow_rays: int
+    threads: int
 
 class Scene:
     @property
-    def source(self) -> str: ...
+    def source(self) -> str: ...  # the file it was loaded from, or "<dict>"
     @property
-    def width(self) -> int: ...
+    def width(self) -> int: ...  # image.width, pixels
     @property
-    def height(self) -> int: ...
+    def height(self) -> int: ...  # image.height, pixels
     @property
-    def spp(self) -> int: ...
+    def spp(self) -> int: ...  # render.spp, samples per pixel
     @property
     def warnings(self) -> list[str]: ...
     @property
@@ -31,11 +57,24 @@ class Scene:
 
 def load_scene_file(path: str) -> Scene: ...
 def load_scene_dict(scene: dict[str, Any], base_dir: str) -> Scene: ...
+@overload
 def render(scene: Scene, *, width: int | None = None, height: int | None = None, spp: int | None = None,
            shading: str | None = None, shadows: bool | None = None, threads: int | None = None,
-           seed: int | None = None, spectral: int | None = None,
-           area_samples: int | None = None, ray_packets: bool | None = None, progress: Callable[[float], Any] | None = None,
-           report: bool = False) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], dict[str, float]]: ...
+           seed: int | None = None, spectral: int | None = None, area_samples: int | None = None,
+           ray_packets: bool | None = None, progress: _Progress | None = None,
+           report: Literal[False] = False) -> _FloatImage: ...
+@overload
+def render(scene: Scene, *, width: int | None = None, height: int | None = None, spp: int | None = None,
+           shading: str | None = None, shadows: bool | None = None, threads: int | None = None,
+           seed: int | None = None, spectral: int | None = None, area_samples: int | None = None,
+           ray_packets: bool | None = None, progress: _Progress | None = None,
+           report: Literal[True]) -> tuple[_FloatImage, _RenderReport]: ...
+@overload
+def render(scene: Scene, *, width: int | None = None, height: int | None = None, spp: int | None = None,
+           shading: str | None = None, shadows: bool | None = None, threads: int | None = None,
+           seed: int | None = None, spectral: int | None = None, area_samples: int | None = None,
+           ray_packets: bool | None = None, progress: _Progress | None = None,
+           report: bool = False) -> _FloatImage | tuple[_FloatImage, _RenderReport]: ...
 def brdf(material: dict[str, Any], wi: npt.ArrayLike, wo: npt.ArrayLike, n: npt.ArrayLike,
          tangent: npt.ArrayLike | None = None, spectral: int = 0) -> npt.NDArray[np.float32]: ...
 def check_output_path(path: str) -> None: ...

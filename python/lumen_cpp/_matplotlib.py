@@ -1,7 +1,10 @@
 """matplotlib for the plotting commands: an optional dependency, loaded headless (Agg)."""
+from __future__ import annotations
+
+from types import ModuleType
 
 
-def pyplot(command: str):
+def pyplot(command: str) -> ModuleType:
     """matplotlib.pyplot, or a RuntimeError telling how to install it, naming `command`."""
     try:
         import matplotlib

@@ -18,16 +18,17 @@ import numpy as np
 from . import _core
 
 
-def _render_one(scene, base_dir: str, overrides: dict[str, Any]) -> np.ndarray:
+def _render_one(scene: Any, base_dir: str, overrides: dict[str, Any]) -> np.ndarray:
     """One render, in whichever process the executor chose (module-level, so that it pickles)."""
     from . import load_scene, render
 
     if isinstance(scene, Mapping):
         scene = load_scene(scene, base_dir=base_dir)
-    return render(scene, **overrides)
+    image: np.ndarray = render(scene, **overrides)
+    return image
 
 
-def _portable(scene, executor: Executor | None):
+def _portable(scene: Any, executor: Executor | None) -> Any:
     """What can be sent to the executor's workers for `scene`: a compiled Scene does not pickle,
     so one loaded from a file travels as its absolute path (and is loaded again there); paths
     become absolute, since a worker's current folder may differ. Threads share this process and

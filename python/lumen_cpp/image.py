@@ -1,12 +1,15 @@
 """Image: what lumen_cpp.render returns, a numpy array that Jupyter shows as a picture."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 
 
-class Image(np.ndarray):
+class Image(np.ndarray[Any, np.dtype[Any]]):
     """A rendered image: an (H, W, 3) float32 numpy array of linear RGB, row 0 at the top.
 
     It is an ndarray in every way (a view of the renderer's buffer, no copy); it only adds how it
@@ -17,18 +20,22 @@ class Image(np.ndarray):
 
     Slices and arithmetic keep the class and these settings; a result that is not (H, W, 3) (a
     channel, a row, a sum) is shown as an array, not a picture.
+
+    array: the pixels, viewed without a copy (lumen_cpp.render makes the Image).
+    exposure: in stops: the picture shows the values × 2^exposure.
+    tonemap: the tone curve after the exposure: "clamp", "reinhard" or "aces".
     """
 
     exposure: float = 0.0
     tonemap: str = "clamp"
 
-    def __new__(cls, array, exposure: float = 0.0, tonemap: str = "clamp") -> "Image":
+    def __new__(cls, array: npt.ArrayLike, exposure: float = 0.0, tonemap: str = "clamp") -> "Image":
         image = np.asarray(array).view(cls)
         image.exposure = float(exposure)
         image.tonemap = str(tonemap)
         return image
 
-    def __array_finalize__(self, obj) -> None:
+    def __array_finalize__(self, obj: object) -> None:
         self.exposure = getattr(obj, "exposure", Image.exposure)
         self.tonemap = getattr(obj, "tonemap", Image.tonemap)
 

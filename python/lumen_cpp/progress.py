@@ -5,14 +5,16 @@ tqdm is optional (pip install tqdm, or the `progress` extra of lumen_cpp).
 """
 from __future__ import annotations
 
+from typing import Any
+
 
 class ProgressBar:
     """A render progress callback that drives a tqdm bar from 0 to 100 %; use it as a context
     manager so that the bar is closed however the render ends."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         try:
-            from tqdm.auto import tqdm
+            from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no types
         except ImportError as e:
             raise ImportError("render(progress=True) needs tqdm: pip install tqdm "
                               "(or pip install 'lumen_cpp[progress]')") from e
@@ -26,5 +28,5 @@ class ProgressBar:
     def __enter__(self) -> "ProgressBar":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: Any) -> None:
         self.bar.close()

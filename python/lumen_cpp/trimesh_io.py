@@ -18,7 +18,7 @@ NORMALS = ("smooth", "flat", "mesh")
 DEFAULT_MATERIALS = {"default": {"model": "lambert", "kd": 0.8}}
 
 
-def _trimesh():
+def _trimesh() -> Any:
     try:
         import trimesh
     except ImportError as e:
@@ -26,7 +26,7 @@ def _trimesh():
     return trimesh
 
 
-def _mesh_object(mesh, material: str, normals: str) -> dict[str, Any]:
+def _mesh_object(mesh: Any, material: str, normals: str) -> dict[str, Any]:
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     visual = getattr(mesh, "visual", None)
@@ -47,7 +47,7 @@ def _mesh_object(mesh, material: str, normals: str) -> dict[str, Any]:
     return obj
 
 
-def _default_camera(bounds) -> dict[str, Any]:
+def _default_camera(bounds: Any) -> dict[str, Any]:
     """The scene's bounding sphere seen from +z with a 40° field of view, as for a glTF file
     without a camera (docs/gltf.md)."""
     centre, radius = np.zeros(3), 1.0
@@ -59,8 +59,9 @@ def _default_camera(bounds) -> dict[str, Any]:
             "near": 0.5 * (distance - radius), "far": 2.0 * (distance + radius)}
 
 
-def from_trimesh(mesh_or_scene, *, material: str = "default", materials: Mapping[str, Any] | None = None,
-                 normals: str = "smooth", lights: list | None = None, ambient=None) -> dict[str, Any]:
+def from_trimesh(mesh_or_scene: Any, *, material: str = "default", materials: Mapping[str, Any] | None = None,
+                 normals: str = "smooth", lights: list[dict[str, Any]] | None = None,
+                 ambient: Any = None) -> dict[str, Any]:
     """A trimesh object as lumen scene data (numpy arrays inside; lengths in the mesh's units).
 
     mesh_or_scene: a trimesh.Trimesh, which gives one mesh object dict ({"type": "mesh", ...},
@@ -74,9 +75,10 @@ def from_trimesh(mesh_or_scene, *, material: str = "default", materials: Mapping
     normals: "smooth" (default): none are passed, lumen computes area-weighted vertex normals
       (docs/scene-format.md, as for OBJ files); "flat": each triangle gets its face normal
       (vertices are split); "mesh": trimesh's own `vertex_normals` (a file's, where it had them).
-    lights: the scene's "lights"; default: one directional light along the camera's view,
-      irradiance π W/m², under which a white Lambertian surface facing the camera renders at 1.
-    ambient: the scene's "ambient" term (colour), if any.
+    lights: the scene's "lights" (dicts as in docs/scene-format.md); default: one directional
+      light along the camera's view, irradiance π W/m², under which a white Lambertian surface
+      facing the camera renders at 1.
+    ambient: the scene's "ambient" term Ia (a colour: a radiance, W/(m²·sr)), if any.
     """
     if normals not in NORMALS:
         raise ValueError(f"from_trimesh: normals must be one of {NORMALS}, got {normals!r}")
