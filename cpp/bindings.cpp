@@ -252,20 +252,29 @@ py::bytes encode_png(const ImageArray& a, double exposure, const std::string& to
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "lumen_cpp core: a CPU rasterizer for local illumination with Embree shadow rays";
-  py::register_exception<lumen::RenderCancelled>(m, "RenderCancelled", PyExc_RuntimeError);
-  py::register_exception<lumen::ImageWriteError>(m, "ImageWriteError", PyExc_OSError);
+  py::register_exception<lumen::RenderCancelled>(m, "RenderCancelled", PyExc_RuntimeError).doc() =
+      "A render stopped because its progress callback returned a false value.";
+  py::register_exception<lumen::ImageWriteError>(m, "ImageWriteError", PyExc_OSError).doc() =
+      "An image could not be written (a missing folder, a full disk, ...); the file is not left half-written.";
   m.attr("MAX_EXPOSURE_STOPS") = lumen::kMaxExposureStops;
 
-  py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene", "A loaded, validated scene.")
-      .def_property_readonly("source", [](const Scene& s) { return s.source; })
-      .def_property_readonly("width", [](const Scene& s) { return s.render.width; })
-      .def_property_readonly("height", [](const Scene& s) { return s.render.height; })
-      .def_property_readonly("spp", [](const Scene& s) { return s.render.spp; })
-      .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
-      .def_property_readonly("object_count", [](const Scene& s) { return s.objects.size(); })
-      .def_property_readonly("light_count", [](const Scene& s) { return s.lights.size(); })
-      .def_property_readonly("exposure", [](const Scene& s) { return s.tone_mapping.exposure; })
-      .def_property_readonly("tonemap", [](const Scene& s) { return lumen::tone_curve_name(s.tone_mapping.curve); })
+  py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
+                                            "A loaded, validated scene (load_scene_file, load_scene_dict); read-only.")
+      .def_property_readonly("source", [](const Scene& s) { return s.source; },
+                             "The file it was loaded from, or \"<dict>\".")
+      .def_property_readonly("width", [](const Scene& s) { return s.render.width; }, "image.width, in pixels.")
+      .def_property_readonly("height", [](const Scene& s) { return s.render.height; }, "image.height, in pixels.")
+      .def_property_readonly("spp", [](const Scene& s) { return s.render.spp; }, "render.spp, samples per pixel.")
+      .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; },
+                             "The loader's warnings (unknown keys, ...), one string each.")
+      .def_property_readonly("object_count", [](const Scene& s) { return s.objects.size(); },
+                             "The number of objects.")
+      .def_property_readonly("light_count", [](const Scene& s) { return s.lights.size(); },
+                             "The number of lights.")
+      .def_property_readonly("exposure", [](const Scene& s) { return s.tone_mapping.exposure; },
+                             "image.exposure, in stops: a PNG multiplies the linear values by 2^exposure.")
+      .def_property_readonly("tonemap", [](const Scene& s) { return lumen::tone_curve_name(s.tone_mapping.curve); },
+                             "image.tonemap, the tone curve of a PNG: \"clamp\", \"reinhard\" or \"aces\".")
       .def("__repr__", [](const Scene& s) {
         return "<lumen_cpp.Scene " + s.source + ": " + std::to_string(s.objects.size()) + " objects, " +
                std::to_string(s.lights.size()) + " lights, " + std::to_string(s.render.width) + "x" +
@@ -273,27 +282,57 @@ PYBIND11_MODULE(_core, m) {
       });
 
   m.def("load_scene_file", [](const std::string& path) { return std::make_shared<Scene>(lumen::load_scene_file(path)); },
-        py::arg("path"), "Load a JSON scene file; relative paths resolve against its folder.");
+        py::arg("path"),
+        "Load and validate a scene file (.json, .gltf, .glb).\n\n"
+        "path: the file; the relative paths inside it resolve against its folder.\n"
+        "Raises ValueError naming the file and the JSON path of a bad value.");
   m.def("load_scene_dict", [](const py::dict& d, const std::string& base_dir) {
           return std::make_shared<Scene>(load_dict(d, base_dir));
         },
-        py::arg("scene"), py::arg("base_dir"), "Load a scene given as a dict (numpy arrays allowed for meshes).");
+        py::arg("scene"), py::arg("base_dir"),
+        "Load and validate a scene given as a dict, in the format of a JSON scene.\n\n"
+        "scene: the dict; a mesh object may hold numpy arrays (vertices (N, 3), indices (M, 3),\n"
+        "  normals (N, 3), uvs (N, 2)).\n"
+        "base_dir: the folder that relative file paths in the dict resolve against.");
   m.def("render", &render, py::arg("scene"), py::kw_only(), py::arg("width") = py::none(),
         py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("shading") = py::none(),
         py::arg("shadows") = py::none(), py::arg("threads") = py::none(), py::arg("seed") = py::none(),
         py::arg("spectral") = py::none(), py::arg("area_samples") = py::none(), py::arg("ray_packets") = py::none(),
         py::arg("progress") = py::none(), py::arg("report") = false,
-        "Render a scene to a linear float32 (H, W, 3) array (row 0 at the top).");
+        "Render a scene to a linear float32 (H, W, 3) array of radiance, row 0 at the top.\n\n"
+        "scene: a loaded Scene.\n"
+        "width, height: the image size in pixels; spp: samples per pixel; shading: \"flat\",\n"
+        "  \"gouraud\" or \"phong\"; shadows: trace shadow rays; threads: 0 for all cores; seed: of\n"
+        "  the sample patterns, 0 .. 2^53; spectral: wavelength bins, 0 for RGB; area_samples: points\n"
+        "  per area light, 0 for each light's own; ray_packets: shadow rays in packets of 16.\n"
+        "  Each replaces the scene's value for this render; None keeps it.\n"
+        "progress: called with the fraction done (0 .. 1) about every 50 ms; a false return\n"
+        "  cancels the render (RenderCancelled). Ctrl-C raises KeyboardInterrupt.\n"
+        "report: also return a dict of the time per stage (ms) and the counts.\n"
+        "The GIL is released while rendering; the array owns the renderer's buffer (no copy).");
   m.def("brdf", &brdf, py::arg("material"), py::arg("wi"), py::arg("wo"), py::arg("n"),
         py::arg("tangent") = py::none(), py::arg("spectral") = 0,
-        "BRDF values f(wi, wo) [1/sr, linear RGB] of a material given as its JSON dict, for (N, 3)\n"
-        "arrays of unit directions: wi toward the light, wo toward the eye, n the normal.");
+        "The BRDF f(wi, wo) of a material, in 1/sr, linear RGB: an (N, 3) float32 array.\n\n"
+        "material: a material as in a scene's \"materials\" ({\"model\": ..., ...}).\n"
+        "wi, wo, n: (N, 3) arrays of unit directions: wi toward the light, wo toward the eye, n the\n"
+        "  surface normal.\n"
+        "tangent: (N, 3) tangents for the anisotropic model (ward), or None.\n"
+        "spectral: wavelength bins, 0 for RGB (except the materials that need wavelengths).");
   m.def("check_output_path", &lumen::check_output_path, py::arg("path"),
-        "Raise before a render if `path` has an unknown extension or a missing folder.");
+        "Raise before a render if an image cannot be written there: ValueError for an unknown\n"
+        "extension, ImageWriteError for a missing folder.\n\n"
+        "path: the image to write (.png, .npy or .exr).");
   m.def("save_image", &save, py::arg("image"), py::arg("path"), py::arg("exposure") = 0.0,
         py::arg("tonemap") = "clamp",
-        "Write an (H, W, 3) linear image: .png (8-bit sRGB after exposure [stops] and the tone curve\n"
-        "clamp | reinhard | aces), .npy or .exr (float32, linear).");
+        "Write an (H, W, 3) linear image; the extension of path chooses the format.\n\n"
+        "image: the linear RGB values, (H, W, 3).\n"
+        "path: .png (8-bit sRGB), .npy or .exr (float32, the linear values unchanged).\n"
+        "exposure: PNG only, in stops: the values are multiplied by 2^exposure, |exposure| <= 64.\n"
+        "tonemap: PNG only, the tone curve after the exposure: \"clamp\", \"reinhard\" or \"aces\".\n"
+        "A failed write raises ImageWriteError (an OSError); the file appears only once complete.");
   m.def("encode_png", &encode_png, py::arg("image"), py::arg("exposure") = 0.0, py::arg("tonemap") = "clamp",
-        "The bytes of the PNG that save_image writes for an (H, W, 3) linear image.");
+        "The bytes of the PNG that save_image writes for an (H, W, 3) linear image.\n\n"
+        "image: the linear RGB values, (H, W, 3).\n"
+        "exposure: in stops: the values are multiplied by 2^exposure, |exposure| <= 64.\n"
+        "tonemap: the tone curve after the exposure: \"clamp\", \"reinhard\" or \"aces\".");
 }

@@ -104,7 +104,11 @@ def default_reference(knobs: Mapping[str, Sequence[Any]], given: Mapping[str, An
       spp x area_samples light points: the reference gets 4x the most that any setting gets.
       (With spp 1,4,16 and area_samples up to 256: spp 64 and area_samples 256.)
     spectral: 4x the largest, at least 16 (at most 128); shading: phong; shadows: on.
-    scene_spp: the grid's spp when spp is not a knob (default: the reference's, if given).
+
+    knobs: {name: [values]} of the grid.
+    given: the reference settings that are fixed already (--reference), kept as they are.
+    scene_spp: the grid's spp (samples per pixel) when spp is not a knob (default: the
+      reference's, if given).
     """
     ref = dict(given or {})
     for name, values in knobs.items():
@@ -137,7 +141,10 @@ _INT = re.compile(r"[+-]?\d+")
 
 
 def parse_value(text: str) -> Any:
-    """'4' -> 4, '0.5' -> 0.5, 'true'/'false' -> True/False, anything else the string itself."""
+    """'4' -> 4, '0.5' -> 0.5, 'true'/'false' -> True/False, anything else the string itself.
+
+    text: one value of a --knob or --reference.
+    """
     t = text.strip()
     if _INT.fullmatch(t):
         return int(t)
@@ -150,6 +157,11 @@ def parse_value(text: str) -> Any:
 
 
 def check_knob_name(name: str, what: str = "knob") -> None:
+    """Raise ValueError unless `name` may be a knob: an override of render() other than the size.
+
+    name: the knob's name (spp, area_samples, ...).
+    what: how the message calls it ("knob", "--reference setting").
+    """
     if name in RESOLUTION:
         raise ValueError(f"{what} {name!r}: the resolution cannot be a knob (the error is taken pixel by pixel "
                          f"against one reference); use --width/--height")
@@ -158,7 +170,10 @@ def check_knob_name(name: str, what: str = "knob") -> None:
 
 
 def parse_knob(text: str) -> tuple[str, list[Any]]:
-    """'area_samples=1,2,4' -> ('area_samples', [1, 2, 4])."""
+    """'area_samples=1,2,4' -> ('area_samples', [1, 2, 4]).
+
+    text: one --knob NAME=V1,V2,...
+    """
     name, eq, values = text.partition("=")
     name = name.strip()
     if not eq or not name:
@@ -174,6 +189,10 @@ def parse_knob(text: str) -> tuple[str, list[Any]]:
 
 
 def parse_knobs(texts: Iterable[str]) -> dict[str, list[Any]]:
+    """{name: [values]} in the order given; a knob given twice, or none, is a ValueError.
+
+    texts: the --knob NAME=V1,V2,... arguments.
+    """
     knobs: dict[str, list[Any]] = {}
     for text in texts:
         name, values = parse_knob(text)
@@ -186,7 +205,10 @@ def parse_knobs(texts: Iterable[str]) -> dict[str, list[Any]]:
 
 
 def parse_settings(text: str) -> dict[str, Any]:
-    """'area_samples=1024,spp=64' -> {'area_samples': 1024, 'spp': 64} (for --reference)."""
+    """'area_samples=1024,spp=64' -> {'area_samples': 1024, 'spp': 64}.
+
+    text: the --reference NAME=VALUE,NAME=VALUE,...
+    """
     settings: dict[str, Any] = {}
     for part in text.split(","):
         name, eq, value = part.partition("=")
@@ -202,7 +224,10 @@ def parse_settings(text: str) -> dict[str, Any]:
 
 
 def combinations(knobs: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
-    """The cartesian product of the knobs' values, the first knob varying fastest."""
+    """The cartesian product of the knobs' values, the first knob varying fastest.
+
+    knobs: {name: [values]}.
+    """
     names = list(knobs)
     out = []
     for combo in itertools.product(*(knobs[n] for n in reversed(names))):
@@ -211,6 +236,10 @@ def combinations(knobs: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
 
 
 def format_settings(settings: Mapping[str, Any]) -> str:
+    """'spp=4, shadows=true' for the settings {"spp": 4, "shadows": True}.
+
+    settings: {name: value}.
+    """
     return ", ".join(f"{k}={_fmt_value(v)}" for k, v in settings.items())
 
 
@@ -227,7 +256,10 @@ def _fmt_value(v: Any) -> str:
 
 
 def relative_rmse(image: np.ndarray, reference: np.ndarray) -> float:
-    """sqrt(mean((image - reference)²)) / sqrt(mean(reference²)), over all pixels and channels."""
+    """sqrt(mean((image - reference)²)) / sqrt(mean(reference²)), over all pixels and channels.
+
+    image, reference: linear images of the same shape, (H, W, 3).
+    """
     img = np.asarray(image, dtype=np.float64)
     ref = np.asarray(reference, dtype=np.float64)
     if img.shape != ref.shape:
@@ -240,7 +272,10 @@ def relative_rmse(image: np.ndarray, reference: np.ndarray) -> float:
 
 def pareto_flags(points: Sequence[tuple[float, float]]) -> list[bool]:
     """For (time, error) points: True where no other point is at most as slow and at most as
-    wrong, and strictly better in one of the two."""
+    wrong, and strictly better in one of the two.
+
+    points: (time in ms, relative RMSE) per setting.
+    """
     flags = []
     for i, (t, e) in enumerate(points):
         dominated = any((t2 <= t and e2 <= e) and (t2 < t or e2 < e)
@@ -283,7 +318,13 @@ def _scene_name(scene: Any, loaded) -> str:
 
 def check_settings(scene, settings: Iterable[tuple[str, Any]], fixed: Mapping[str, Any], what: str = "knob") -> None:
     """Each (name, value), rendered once at 1x1 pixel: a bad value fails here, with the
-    renderer's message, before any long render."""
+    renderer's message, before any long render.
+
+    scene: the loaded Scene.
+    settings: (knob name, value) pairs to try, one at a time.
+    fixed: the overrides every render of the chart has (its width and height are replaced by 1).
+    what: how the message calls a setting ("knob", "reference setting").
+    """
     import lumen_cpp
 
     for name, value in settings:
@@ -297,13 +338,16 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
               repeats: int = 3, width: int | None = None, height: int | None = None, threads: int | None = None,
               repeat_seconds: float = 5.0, reference_image: np.ndarray | None = None,
               log: Callable[[str], Any] | None = None) -> ChartResult:
-    """Render every combination of `knobs` ({name: [values]}, render() overrides), time it and
-    measure its error against the reference render.
+    """Render every combination of `knobs`, time it and measure its error against the reference
+    render.
 
+    scene: a Scene, or anything lumen_cpp.load_scene takes.
+    knobs: {name: [values]}, render() overrides other than width and height.
     reference: the reference's settings; knobs it leaves out get their default (default_reference).
-    repeats: renders per setting, of which the median ms_total is kept; fewer once a setting's
-      renders add up to `repeat_seconds` (0: always `repeats`).
-    width, height: the resolution of every render (default: the scene's).
+    repeats: renders per setting, of which the median ms_total is kept.
+    repeat_seconds: a setting stops repeating once its renders add up to this many seconds (0:
+      always `repeats`).
+    width, height: the resolution of every render in pixels (default: the scene's).
     threads: render threads (default: the scene's; 0: all cores), unless a knob.
     reference_image: an already rendered reference (same resolution) to reuse, e.g. across the
       charts of one scene; `reference` then only labels it.
@@ -399,8 +443,13 @@ CSV_COLUMNS = ("ms_median", "ms_min", "rel_rmse", "on_pareto", "wall_ms_median",
 
 
 def write_csv(rows: Sequence[Mapping[str, Any]], knobs: Sequence[str], path: str | os.PathLike) -> str:
-    """One row per setting: the knobs, then ms_median, ms_min, rel_rmse, on_pareto (0/1),
-    wall_ms_median and renders."""
+    """Write the CSV: one row per setting, the knobs, then ms_median, ms_min, rel_rmse, on_pareto
+    (0/1), wall_ms_median and renders (times in ms). Returns the path written.
+
+    rows: run_chart()'s rows.
+    knobs: the knobs' names, the first columns.
+    path: the CSV file.
+    """
     with open(os.fspath(path), "w", newline="", encoding="utf-8") as f:
         out = csv.writer(f)
         out.writerow([*knobs, *CSV_COLUMNS])
@@ -412,6 +461,11 @@ def write_csv(rows: Sequence[Mapping[str, Any]], knobs: Sequence[str], path: str
 
 
 def format_table(rows: Sequence[Mapping[str, Any]], knobs: Sequence[str]) -> str:
+    """The table printed on stdout: the knobs, the times in ms, the error, * on the Pareto front.
+
+    rows: run_chart()'s rows.
+    knobs: the knobs' names, the first columns.
+    """
     header = [*knobs, "ms median", "ms min", "wall ms", "renders", "rel. RMSE", "Pareto"]
     body = [[*(_fmt_value(r[k]) for k in knobs), f"{r['ms_median']:.1f}", f"{r['ms_min']:.1f}",
              f"{r['wall_ms_median']:.1f}", str(r["renders"]), f"{r['rel_rmse']:.4g}", "*" if r["on_pareto"] else ""]
@@ -467,7 +521,14 @@ def _plain_log_ticks(axis, limits: tuple[float, float]) -> None:
 def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None = None, dpi: int = 130) -> str:
     """Error against time on log-log axes: one line per combination of the other knobs, along the
     first knob (its values written by the points), a marker (and colour) per value of the second
-    knob, a line style per value of the third and later; the Pareto front circled and joined."""
+    knob, a line style per value of the third and later; the Pareto front circled and joined.
+    Returns the path written.
+
+    rows: run_chart()'s result.
+    output: the chart, in any format matplotlib writes (by its extension).
+    title: the title (default: the scene, the resolution, the knobs and the machine).
+    dpi: the resolution of a raster format, in dots per inch.
+    """
     plt = _require_matplotlib()
     from matplotlib.lines import Line2D
 
@@ -545,12 +606,21 @@ def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None =
 
 
 def check_output(path: str, what: str = "chart") -> None:
+    """Raise ValueError before any render if the folder of `path` does not exist.
+
+    path: a file to write.
+    what: how the message calls it ("chart", "CSV").
+    """
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ValueError(f"cannot write the {what} {path}: no folder {folder}")
 
 
 def run(args: argparse.Namespace) -> int:
+    """The subcommand: chart, write the CSV and print the table; returns the exit status.
+
+    args: the parsed command line (add_parser's options).
+    """
     plt = _require_matplotlib()  # first, so that a missing matplotlib is the message
     knobs = parse_knobs(args.knob or [])
     given = parse_settings(args.reference) if args.reference else None
@@ -591,7 +661,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("chart", help="speed against accuracy: error against time over render settings (matplotlib)",
+    """Add the chart subcommand.
+
+    sub: the subparsers of python -m lumen_cpp (argparse's add_subparsers()).
+    """
+    p = sub.add_parser("chart", help="speed against accuracy over render settings (matplotlib)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scene", metavar="SCENE.json")
     p.add_argument("--knob", action="append", metavar="NAME=V1,V2,...",

@@ -65,7 +65,11 @@ def _read_json(path: str) -> Any:
 def materials_from_document(doc: Any, source: str) -> tuple[dict[str, dict], str]:
     """The materials of a parsed MATERIAL.json, in file order, and the input's shape:
     "material" (one material, named after the file), "scene" (its "materials"), or "materials"
-    (a dict name -> material)."""
+    (a dict name -> material).
+
+    doc: the parsed JSON.
+    source: the file's path, for the messages and a single material's name.
+    """
     if not isinstance(doc, dict):
         raise ValueError(f"{source}: expected a JSON object (a material, a dict of materials or a scene)")
     if "model" in doc:
@@ -89,7 +93,13 @@ def materials_from_document(doc: Any, source: str) -> tuple[dict[str, dict], str
 
 def check_material(name: str, material: Mapping[str, Any], source: str, shape: str) -> list[str]:
     """Validate one material with the scene loader; returns its warnings, raises ValueError.
-    Messages name the material as the input does (the file itself for a single material)."""
+    Messages name the material as the input does (the file itself for a single material).
+
+    name: the material's name.
+    material: the material dict ({"model": ...}).
+    source: the file's path, for the messages.
+    shape: the input's shape, as materials_from_document() gives it.
+    """
     import lumen_cpp
 
     prefix = {"material": source, "scene": f"{source}: materials.{name}"}.get(shape, f"{source}: {name}")
@@ -114,7 +124,10 @@ def check_material(name: str, material: Mapping[str, Any], source: str, shape: s
 
 
 def load_materials(path: str) -> tuple[dict[str, dict], list[str], int]:
-    """Read MATERIAL.json: (materials, warnings, spectral bins). Raises ValueError."""
+    """Read MATERIAL.json: (materials, warnings, spectral bins). Raises ValueError.
+
+    path: a material, a dict of materials, or a scene (JSON).
+    """
     doc = _read_json(path)
     materials, shape = materials_from_document(doc, path)
     found: list[str] = []
@@ -127,7 +140,10 @@ def load_materials(path: str) -> tuple[dict[str, dict], list[str], int]:
 
 
 def parse_angles(text: str) -> list[float]:
-    """"0,30,60,80" -> [0.0, 30.0, 60.0, 80.0]; each in [0, 90] degrees."""
+    """"0,30,60,80" -> [0.0, 30.0, 60.0, 80.0]; each in [0, 90] degrees.
+
+    text: the --angles argument: incidence angles in degrees, comma-separated.
+    """
     try:
         angles = [float(a) for a in text.split(",") if a.strip()]
     except ValueError:
@@ -145,7 +161,10 @@ def parse_angles(text: str) -> list[float]:
 
 
 def plane_direction(theta_deg: np.ndarray | float) -> np.ndarray:
-    """Unit directions in the xz plane at angle θ from the normal +z, positive toward +x."""
+    """Unit directions in the xz plane at angle θ from the normal +z, positive toward +x: (N, 3).
+
+    theta_deg: the angles θ in degrees, one or an array.
+    """
     t = np.radians(np.atleast_1d(np.asarray(theta_deg, dtype=np.float64)))
     return np.stack([np.sin(t), np.zeros_like(t), np.cos(t)], axis=-1)
 
@@ -153,7 +172,15 @@ def plane_direction(theta_deg: np.ndarray | float) -> np.ndarray:
 def lobe(material: Mapping[str, Any], theta_i_deg: float, theta_o_deg: np.ndarray, channel: str = "luminance",
          cosine: bool = False, spectral: int = 0) -> np.ndarray:
     """f(wi, wo) [1/sr] (times cos θi with `cosine`) of one channel, for the light at -θi and
-    wo at each of theta_o_deg, in the plane of incidence."""
+    wo at each of theta_o_deg, in the plane of incidence.
+
+    material: the material dict ({"model": ...}).
+    theta_i_deg: the incidence angle θi in degrees from the normal.
+    theta_o_deg: the angles of wo in degrees, -90..90 (positive on the mirror's side).
+    channel: "luminance" (Y of linear sRGB), "r", "g" or "b".
+    cosine: multiply by cos θi: the reflected radiance per unit of irradiance at normal incidence.
+    spectral: wavelength bins (0: RGB, except the materials that need wavelengths).
+    """
     import lumen_cpp
 
     if channel not in CHANNELS:
@@ -173,7 +200,12 @@ def lobe(material: Mapping[str, Any], theta_i_deg: float, theta_o_deg: np.ndarra
 
 def lobes(material: Mapping[str, Any], angles: Sequence[float], channel: str = "luminance", cosine: bool = False,
           spectral: int = 0, samples: int = SAMPLES) -> tuple[np.ndarray, list[np.ndarray]]:
-    """θo (degrees, -90..90) and one lobe per incidence angle."""
+    """θo (degrees, -90..90) and one lobe per incidence angle.
+
+    material, channel, cosine, spectral: as for lobe().
+    angles: the incidence angles θi in degrees.
+    samples: the number of θo, evenly spaced from -90° to 90°.
+    """
     theta_o = np.linspace(-90.0, 90.0, samples)
     return theta_o, [lobe(material, a, theta_o, channel, cosine, spectral) for a in angles]
 
@@ -181,14 +213,23 @@ def lobes(material: Mapping[str, Any], angles: Sequence[float], channel: str = "
 def panel_peak(theta_o: np.ndarray, curves: Sequence[np.ndarray]) -> float:
     """The largest value off exact grazing (|θo| < 90°): at θo = ±90° a model may only have the
     value of a clamp (Ward's floor on sqrt((N·L)(N·V)), about 1e4/(4π·αx·αy)), which would
-    flatten every other curve. Values there are drawn, clipped to the scale."""
+    flatten every other curve. Values there are drawn, clipped to the scale.
+
+    theta_o: the angles θo of the curves, in degrees.
+    curves: the lobes of one panel, [1/sr].
+    """
     inside = np.abs(theta_o) < 90.0 - 1e-9
     peak = max(float(np.max(v[inside])) for v in curves)
     return peak if peak > 0.0 and math.isfinite(peak) else 1.0
 
 
 def log_radius(values: np.ndarray, top: float, decades: float) -> np.ndarray:
-    """Radius of a log plot: decades above top·10^-decades, 0 below it."""
+    """Radius of a log plot: decades above top·10^-decades, 0 below it.
+
+    values: the values plotted [1/sr].
+    top: the value at the rim.
+    decades: how many decades the radius spans.
+    """
     floor = top * 10.0 ** (-decades)
     return np.log10(np.maximum(values, floor) / floor)
 
@@ -218,7 +259,10 @@ def _fresnel_label(m: Mapping[str, Any]) -> str:
 
 
 def describe(material: Mapping[str, Any]) -> str:
-    """The model and its key parameters, with the loader's defaults filled in."""
+    """The model and its key parameters, with the loader's defaults filled in (a panel's title).
+
+    material: the material dict ({"model": ...}).
+    """
     m = material
     model = m.get("model", "?")
     if model == "lambert":
@@ -247,7 +291,11 @@ def _require_matplotlib():
 
 
 def grid_shape(count: int, columns: int | None = None) -> tuple[int, int]:
-    """(rows, columns) for `count` panels: side by side up to 4, then a grid."""
+    """(rows, columns) for `count` panels: side by side up to 4, then a grid.
+
+    count: the number of panels.
+    columns: panels per row (default: up to 4).
+    """
     cols = max(1, min(count, columns or 4))
     return math.ceil(count / cols), cols
 
@@ -273,8 +321,19 @@ def plot_lobes(materials: Mapping[str, Mapping[str, Any]], output: str | os.Path
                angles: Sequence[float] = DEFAULT_ANGLES, channel: str = "luminance", log: bool = False,
                cosine: bool = False, shared_scale: bool = False, rmax: float | None = None, decades: float = 3.0,
                columns: int | None = None, spectral: int = 0, dpi: int = 120) -> str:
-    """Draw one polar panel per material and save the figure to `output` (any format matplotlib
-    writes, by extension). Returns the path written."""
+    """Draw one polar panel per material and save the figure to `output`. Returns the path written.
+
+    materials: name -> material dict, one panel each.
+    output: the figure, in any format matplotlib writes (by its extension).
+    angles: the incidence angles θi in degrees, one curve each.
+    channel, cosine, spectral: as for lobe().
+    log: a logarithmic radial axis, `decades` decades down from the panel's largest value.
+    decades: with log, how many decades the radius spans.
+    shared_scale: one radial scale for every panel, the largest panel's.
+    rmax: this radial scale for every panel [1/sr]; values above it are clipped.
+    columns: panels per row (default: up to 4).
+    dpi: the resolution of a raster format, in dots per inch.
+    """
     plt = _require_matplotlib()
     if rmax is not None and not (rmax > 0.0 and math.isfinite(rmax)):
         raise ValueError(f"--rmax must be a finite number > 0, got {rmax}")
@@ -320,7 +379,10 @@ def plot_lobes(materials: Mapping[str, Mapping[str, Any]], output: str | os.Path
 
 def check_output(path: str) -> None:
     """Fail before any work when the output cannot be written: no folder, or a format that
-    matplotlib does not write."""
+    matplotlib does not write (ValueError).
+
+    path: the figure to write.
+    """
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ValueError(f"cannot write {path}: no folder {folder}")
@@ -333,6 +395,10 @@ def check_output(path: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The subcommand: read the materials and draw their lobes; returns the exit status.
+
+    args: the parsed command line (add_parser's options).
+    """
     _require_matplotlib()  # first, so that a missing matplotlib is the message
     check_output(args.output)
     angles = parse_angles(args.angles)
@@ -346,7 +412,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("plot-brdf", help="polar plots of BRDF lobes in the plane of incidence (matplotlib)",
+    """Add the plot-brdf subcommand.
+
+    sub: the subparsers of python -m lumen_cpp (argparse's add_subparsers()).
+    """
+    p = sub.add_parser("plot-brdf", help="polar plots of BRDF lobes (matplotlib)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("material", metavar="MATERIAL.json", help="a material, a dict of materials, or a scene")
     p.add_argument("-o", "--output", required=True, help="image to write (.png, .svg, .pdf)")
