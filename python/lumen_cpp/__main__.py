@@ -7,6 +7,7 @@
     python -m lumen_cpp plot-brdf MATERIAL.json -o LOBES.png [--angles 0,30,60,80 --channel C --log]
     python -m lumen_cpp chart SCENE.json --knob area_samples=1,4,16 --knob spp=1,4 -o CHART.png
                               [--csv CHART.csv --repeats 3 --reference area_samples=64,spp=64]
+    python -m lumen_cpp docs-images [--scenes scenes --output docs/images --width 320 --force]
 """
 from __future__ import annotations
 
@@ -59,32 +60,54 @@ def _exposure(text: str) -> float:
     return stops
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m lumen_cpp", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("render", help="render a scene to an image (like the lumen binary)")
-    r.add_argument("scene")
-    r.add_argument("-o", "--output", required=True)
-    r.add_argument("--width", type=int)
-    r.add_argument("--height", type=int)
-    r.add_argument("--spp", type=int)
-    r.add_argument("--shading", choices=["flat", "gouraud", "phong"])
-    r.add_argument("--no-shadows", action="store_true")
-    r.add_argument("--threads", type=int)
-    r.add_argument("--area-samples", type=int)
-    r.add_argument("--spectral", type=int)
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """argparse's, measuring each command's name at the indent it is printed at (argparse measures
+    it one level less, which puts the longest name's help on a line of its own)."""
+
+    def add_argument(self, action: argparse.Action) -> None:
+        super().add_argument(action)
+        if action.help is not argparse.SUPPRESS:
+            for subaction in self._iter_indented_subactions(action):  # indented while iterating
+                width = len(self._format_action_invocation(subaction)) + self._current_indent
+                self._action_max_length = max(self._action_max_length, width)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of python -m lumen_cpp: one subcommand per module (bench, plot-brdf, chart,
+    docs-images add their own), each with its own --help."""
+    parser = argparse.ArgumentParser(prog="python -m lumen_cpp", description=__doc__, formatter_class=_HelpFormatter,
+                                     epilog="python -m lumen_cpp COMMAND --help: the options of a command")
+    sub = parser.add_subparsers(dest="command", required=True, title="commands", metavar="COMMAND")
+    r = sub.add_parser("render", help="render a scene to an image (like the lumen binary)",
+                       description="Render a scene to an image; each option replaces the scene's value for "
+                                   "this render (docs/scene-format.md, Overrides).")
+    r.add_argument("scene", metavar="SCENE", help="the scene: .json, .gltf or .glb")
+    r.add_argument("-o", "--output", required=True, help="the image: .png (8-bit sRGB), .npy or .exr (float32, linear)")
+    r.add_argument("--width", type=int, help="image width in pixels")
+    r.add_argument("--height", type=int, help="image height in pixels")
+    r.add_argument("--spp", type=int, help="samples per pixel, 1..1024")
+    r.add_argument("--shading", choices=["flat", "gouraud", "phong"], help="where the reflection model is evaluated")
+    r.add_argument("--no-shadows", action="store_true", help="trace no shadow rays")
+    r.add_argument("--threads", type=int, help="render threads (0: all cores)")
+    r.add_argument("--area-samples", type=int, help="points per area light (0: each light's own)")
+    r.add_argument("--spectral", type=int, help="wavelength bins over 380-780 nm (0: RGB)")
     r.add_argument("--exposure", type=_exposure, metavar="STOPS",
                    help="PNG: multiply by 2^STOPS before the tone curve (overrides image.exposure)")
     r.add_argument("--tonemap", choices=["clamp", "reinhard", "aces"], help="PNG: the tone curve (overrides image.tonemap)")
     r.set_defaults(run=_render)
-    from . import bench
-    bench.add_parser(sub)
-    from . import plot_brdf
-    plot_brdf.add_parser(sub)
-    from . import chart
-    chart.add_parser(sub)
-    args = parser.parse_args(argv)
+    from . import bench, chart, docs_images, plot_brdf
+
+    for module in (bench, plot_brdf, chart, docs_images):
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit status (1 for an error, with "lumen: error: ..." on stderr).
+
+    argv: the arguments after "python -m lumen_cpp" (default: sys.argv[1:]).
+    """
+    args = build_parser().parse_args(argv)
     try:
         return int(args.run(args))
     except (ValueError, OSError, RuntimeError) as e:

@@ -15,7 +15,7 @@ from lumen_cpp import _core
 from pybind_signature import parameter_names, pybind_signature
 
 # lumen_cpp.bench and lumen_cpp.peer, the benchmark's, are documented by the benchmarking work.
-SUBCOMMAND_MODULES = ["lumen_cpp.chart", "lumen_cpp.plot_brdf"]
+SUBCOMMAND_MODULES = ["lumen_cpp.__main__", "lumen_cpp.chart", "lumen_cpp.plot_brdf", "lumen_cpp.docs_images"]
 
 
 def parameters(obj: Any) -> list[str]:
