@@ -95,20 +95,20 @@ def test_the_module_constant_has_its_stub_type():
     assert isinstance(_core.MAX_EXPOSURE_STOPS, float)
 
 
-def run_mypy_tool(*args: str) -> subprocess.CompletedProcess[str]:
+def run_mypy_tool(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """python -m ARGS in `folder`, which takes mypy's cache."""
     if importlib.util.find_spec("mypy") is None:
         pytest.skip("mypy is not installed (pip install mypy; scripts/setup.sh --test does)")
     return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, timeout=300,
-                          env=subprocess_env(), cwd=REPO)
+                          env={**subprocess_env(), "MYPY_CACHE_DIR": str(folder)}, cwd=folder)
 
 
-def test_stubtest_finds_the_stub_consistent_with_the_compiled_module():
-    r = run_mypy_tool("mypy.stubtest", "lumen_cpp._core", "--allowlist", str(ALLOWLIST))
+def test_stubtest_finds_the_stub_consistent_with_the_compiled_module(tmp_path):
+    r = run_mypy_tool(tmp_path, "mypy.stubtest", "lumen_cpp._core", "--allowlist", str(ALLOWLIST))
     assert r.returncode == 0, r.stdout + r.stderr
 
 
 def test_mypy_strict_passes_on_the_package(tmp_path):
-    r = run_mypy_tool("mypy", "--config-file", str(REPO / "pyproject.toml"), "--cache-dir", str(tmp_path),
-                      str(REPO / "python" / "lumen_cpp"))
+    r = run_mypy_tool(tmp_path, "mypy", "--config-file", str(REPO / "pyproject.toml"), str(REPO / "python" / "lumen_cpp"))
     assert r.returncode == 0, r.stdout + r.stderr
     assert "Success" in r.stdout
