@@ -14,7 +14,7 @@ class ProgressBar:
 
     def __init__(self) -> None:
         try:
-            from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no types
+            from tqdm.auto import tqdm
         except ImportError as e:
             raise ImportError("render(progress=True) needs tqdm: pip install tqdm "
                               "(or pip install 'lumen_cpp[progress]')") from e

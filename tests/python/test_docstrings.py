@@ -48,7 +48,7 @@ def public_api() -> list[tuple[str, Any]]:
 
 def core_api() -> list[tuple[str, Any]]:
     return [(f"_core.{n}", getattr(_core, n)) for n in dir(_core)
-            if not n.startswith("_") and (callable(getattr(_core, n)))]
+            if not n.startswith("_") and callable(getattr(_core, n))]
 
 
 def subcommand_api() -> list[tuple[str, Any]]:
