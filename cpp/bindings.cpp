@@ -330,6 +330,27 @@ PYBIND11_MODULE(_core, m) {
         "exposure: PNG only, in stops: the values are multiplied by 2^exposure, |exposure| <= 64.\n"
         "tonemap: PNG only, the tone curve after the exposure: \"clamp\", \"reinhard\" or \"aces\".\n"
         "A failed write raises ImageWriteError (an OSError); the file appears only once complete.");
+  m.def(
+      "replay_shadow_rays",
+      [](const Scene& scene, int repeats) {
+        lumen::ShadowRayRate r;
+        {
+          py::gil_scoped_release release;
+          r = lumen::replay_shadow_rays(scene, repeats);
+        }
+        py::dict d;
+        d["rays"] = r.rays;
+        d["seconds"] = r.seconds;
+        d["threads"] = r.threads;
+        return d;
+      },
+      py::arg("scene"), py::arg("repeats") = 3,
+      "Embree's own rate on a frame's shadow rays: renders the scene once recording every shadow ray,\n"
+      "then traces those rays alone again (rtcOccluded16, 16 consecutive rays per packet) on the\n"
+      "render's threads.\n\n"
+      "scene: a loaded Scene, rendered with its own settings.\n"
+      "repeats: how many times the recorded rays are traced again; the fastest counts.\n"
+      "Returns {rays, seconds (wall clock, the fastest of `repeats`), threads}.");
   m.def("encode_png", &encode_png, py::arg("image"), py::arg("exposure") = 0.0, py::arg("tonemap") = "clamp",
         "The bytes of the PNG that save_image writes for an (H, W, 3) linear image.\n\n"
         "image: the linear RGB values, (H, W, 3).\n"

@@ -35,6 +35,13 @@ class _RenderReport(TypedDict):
     shadow_rays: int
     threads: int
 
+class _ShadowRayRate(TypedDict):
+    """replay_shadow_rays()'s dict."""
+
+    rays: int
+    seconds: float  # wall clock, the fastest repeat
+    threads: int
+
 class Scene:
     @property
     def source(self) -> str: ...  # the file it was loaded from, or "<dict>"
@@ -77,6 +84,7 @@ def render(scene: Scene, *, width: int | None = None, height: int | None = None,
            report: bool = False) -> _FloatImage | tuple[_FloatImage, _RenderReport]: ...
 def brdf(material: dict[str, Any], wi: npt.ArrayLike, wo: npt.ArrayLike, n: npt.ArrayLike,
          tangent: npt.ArrayLike | None = None, spectral: int = 0) -> npt.NDArray[np.float32]: ...
+def replay_shadow_rays(scene: Scene, repeats: int = 3) -> _ShadowRayRate: ...
 def check_output_path(path: str) -> None: ...
 def save_image(image: npt.ArrayLike, path: str, exposure: float = 0.0, tonemap: str = "clamp") -> None: ...
 def encode_png(image: npt.ArrayLike, exposure: float = 0.0, tonemap: str = "clamp") -> bytes: ...

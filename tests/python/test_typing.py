@@ -24,10 +24,6 @@ def public(names):
     return {n for n in names if not n.startswith("_")}
 
 
-def stub_tree() -> ast.Module:
-    return ast.parse(STUB.read_text(encoding="utf-8"))
-
-
 def defined_names(body: list[ast.stmt]) -> dict[str, list[ast.stmt]]:
     """Name → its definitions (several for an @overload) among the statements of a module or class."""
     found: dict[str, list[ast.stmt]] = {}
@@ -43,7 +39,7 @@ def defined_names(body: list[ast.stmt]) -> dict[str, list[ast.stmt]]:
     return found
 
 
-STUB_NAMES = defined_names(stub_tree().body)
+STUB_NAMES = defined_names(ast.parse(STUB.read_text(encoding="utf-8")).body)
 
 
 def test_every_public_name_of_the_module_is_in_the_stub_and_back():
