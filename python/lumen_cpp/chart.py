@@ -8,8 +8,10 @@ scene, and plots error against time on log-log axes with the Pareto front.
                               [--threads N]
 
 Knobs are overrides of lumen_cpp.render() (area_samples, spp, shading, shadows, spectral, seed,
-threads, ray_packets); their values are read as integers where they look like integers, else
-as numbers, true/false, or strings ("--knob shading=flat,gouraud,phong"). Every combination
+threads, ray_packets) or scene knobs, which edit the scene before it is loaded (fresnel,
+geometry, area_method, tessellation_px: scene_knobs.py); their values are read as integers where
+they look like integers, else as numbers, true/false, or strings ("--knob
+shading=flat,gouraud,phong", "--knob fresnel=exact,schlick"). Every combination
 (the cartesian product; the chart's lines run along the first knob) is rendered at the same
 resolution, --width x --height (default: the scene's).
 
@@ -24,8 +26,9 @@ means over every pixel and every channel of the linear float images (before any 
 or 8-bit quantisation). The reference is one render, with the scene's own seed, that differs
 from the grid only in the knobs, set beyond every charted value: spp 64 (or 4x the largest, if
 more), area_samples so that a pixel gets 4x the light points (spp x area_samples) of the best
-setting and at least the largest value, spectral 4x the largest, shading phong, shadows on
-(default_reference()); or what --reference says. Its settings and its time are printed on the
+setting and at least the largest value, spectral 4x the largest, shading phong, shadows on, Fresnel exact, geometry Smith, area lights
+by the closed form, tessellation_px a quarter of the finest (default_reference()); or what
+--reference says. Its settings and its time are printed on the
 chart. Settings equal to the reference's give an error of exactly 0 (the renderer is
 deterministic); such points are drawn on the bottom edge. The reference's own error adds to
 every point's (in quadrature, for noise): a point within a factor of ~2 of the reference's
@@ -43,6 +46,7 @@ from __future__ import annotations
 import argparse
 import csv
 import itertools
+import json
 import math
 import os
 import platform
@@ -55,6 +59,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from . import scene_knobs
 from ._matplotlib import pyplot
 
 # render()'s overrides that may be knobs. width and height are not: the error is taken pixel by
@@ -87,6 +92,7 @@ REFERENCE_RULES: dict[str, Callable[[Sequence[Any]], Any]] = {
     "spectral": lambda vs: _capped(max(16, 4 * _largest("spectral", vs)), MAX_SPECTRAL),
     "shading": lambda vs: "phong",
     "shadows": lambda vs: True,
+    **{name: knob.reference for name, knob in scene_knobs.SCENE_KNOBS.items()},
 }
 NO_REFERENCE_NEEDED = ("seed", "threads", "ray_packets")
 LIGHT_POINTS_BEYOND = 4  # the reference's light points per pixel, over the grid's largest
@@ -153,8 +159,14 @@ def check_knob_name(name: str, what: str = "knob") -> None:
     if name in RESOLUTION:
         raise ValueError(f"{what} {name!r}: the resolution cannot be a knob (the error is taken pixel by pixel "
                          f"against one reference); use --width/--height")
+    if scene_knobs.is_scene_knob(name):
+        if not scene_knobs.available(name):
+            raise ValueError(f"{what} {name!r}: this build's scene loader does not know "
+                             f"render.{scene_knobs.SCENE_KNOBS[name].key}")
+        return
     if name not in KNOBS:
-        raise ValueError(f"{what} {name!r}: not an override of lumen_cpp.render(); known: {', '.join(KNOBS)}")
+        raise ValueError(f"{what} {name!r}: not an override of lumen_cpp.render(); known: {', '.join(KNOBS)}, "
+                         f"and the scene knobs {', '.join(scene_knobs.SCENE_KNOBS)}")
 
 
 def parse_knob(text: str) -> tuple[str, list[Any]]:
@@ -256,6 +268,7 @@ class ChartResult(list):
 
     reference: dict[str, Any]
     reference_ms: float
+    reference_image: np.ndarray
     width: int
     height: int
     threads: int
@@ -264,13 +277,15 @@ class ChartResult(list):
     repeats: int
 
 
-def _load(scene: Any):
+def _load(scene: Any, base_dir: str | os.PathLike | None = None):
     import lumen_cpp
 
     if isinstance(scene, lumen_cpp.Scene):
         return scene
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the caller reports them (scene.warnings)
+        if isinstance(scene, Mapping):
+            return lumen_cpp.load_scene(scene, base_dir=base_dir)
         return lumen_cpp.load_scene(scene)
 
 
@@ -281,14 +296,64 @@ def _scene_name(scene: Any, loaded) -> str:
     return os.path.basename(src) if src and not src.startswith("<") else "scene"
 
 
+class SceneVariants:
+    """The chart's scene, loaded once for each combination of scene-knob values
+    (scene_knobs.py) that it is rendered with. Scene knobs need the scene's document: a file
+    or a Scene loaded from one (its relative paths resolve against its folder), or a dict
+    (against base_dir, default the current folder), not a Scene loaded from a dict."""
+
+    def __init__(self, scene: Any, base_dir: str | os.PathLike | None = None):
+        self.source = scene
+        self.base = _load(scene, base_dir)
+        self._doc: dict | None = None
+        self._base_dir = base_dir
+        self._loaded: dict[str, Any] = {}
+
+    def document(self) -> dict:
+        if self._doc is None:
+            import lumen_cpp
+
+            path = self.source
+            if isinstance(path, lumen_cpp.Scene):  # one loaded from a file names it
+                if path.source.startswith("<"):
+                    raise ValueError("scene knobs edit the scene before it is loaded: give the scene as a file or "
+                                     "a dict, not a Scene loaded from a dict")
+                path = path.source
+            if isinstance(path, Mapping):
+                self._doc = dict(path)
+            else:
+                with open(os.fspath(path), encoding="utf-8") as f:
+                    self._doc = json.load(f)
+                self._base_dir = os.path.dirname(os.path.abspath(os.fspath(path)))
+        return self._doc
+
+    def get(self, settings: Mapping[str, Any]):
+        """The Scene for these settings (only their scene knobs matter)."""
+        edits, _ = scene_knobs.split(settings)
+        if not edits:
+            return self.base
+        key = repr(sorted(edits.items()))
+        if key not in self._loaded:
+            doc = self.document()
+            if not scene_knobs.exercised(doc, edits):
+                unused = [n for n in edits if not scene_knobs.exercised(doc, [n])]
+                raise ValueError(f"changes nothing in this scene (it sets "
+                                 f"{scene_knobs.SCENE_KNOBS[unused[0]].edits})")
+            self._loaded[key] = _load(scene_knobs.apply(doc, edits), self._base_dir)
+        return self._loaded[key]
+
+
 def check_settings(scene, settings: Iterable[tuple[str, Any]], fixed: Mapping[str, Any], what: str = "knob") -> None:
     """Each (name, value), rendered once at 1x1 pixel: a bad value fails here, with the
-    renderer's message, before any long render."""
+    renderer's (or the loader's) message, before any long render. scene: a Scene, or the
+    SceneVariants of a chart with scene knobs."""
     import lumen_cpp
 
     for name, value in settings:
         try:
-            lumen_cpp.render(scene, **{**fixed, name: value, "width": 1, "height": 1})
+            one = scene.get({name: value}) if isinstance(scene, SceneVariants) else scene
+            overrides = {} if scene_knobs.is_scene_knob(name) else {name: value}
+            lumen_cpp.render(one, **{**fixed, **overrides, "width": 1, "height": 1})
         except (ValueError, TypeError) as e:
             raise ValueError(f"{what} {name}={_fmt_value(value)}: {e}") from None
 
@@ -296,9 +361,9 @@ def check_settings(scene, settings: Iterable[tuple[str, Any]], fixed: Mapping[st
 def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping[str, Any] | None = None,
               repeats: int = 3, width: int | None = None, height: int | None = None, threads: int | None = None,
               repeat_seconds: float = 5.0, reference_image: np.ndarray | None = None,
-              log: Callable[[str], Any] | None = None) -> ChartResult:
-    """Render every combination of `knobs` ({name: [values]}, render() overrides), time it and
-    measure its error against the reference render.
+              log: Callable[[str], Any] | None = None, base_dir: str | os.PathLike | None = None) -> ChartResult:
+    """Render every combination of `knobs` ({name: [values]}, render() overrides or scene knobs),
+    time it and measure its error against the reference render.
 
     reference: the reference's settings; knobs it leaves out get their default (default_reference).
     repeats: renders per setting, of which the median ms_total is kept; fewer once a setting's
@@ -308,6 +373,8 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
     reference_image: an already rendered reference (same resolution) to reuse, e.g. across the
       charts of one scene; `reference` then only labels it.
     log: called with a line of progress per render (e.g. print to stderr).
+    base_dir: where a dict scene's relative paths resolve, with scene knobs (default: the
+      current folder).
     Returns a ChartResult: one dict per combination, in combinations() order, with the knobs'
     values, "ms_median", "ms_min" (ms_total of the report), "wall_ms_median", "renders",
     "rel_rmse" and "on_pareto".
@@ -327,7 +394,8 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
             raise ValueError(f"knob {name}: no values")
     for name in reference or {}:
         check_knob_name(name, "reference setting")
-    loaded = _load(scene)
+    variants = SceneVariants(scene, base_dir)
+    loaded = variants.base
     w = int(width if width is not None else loaded.width)
     h = int(height if height is not None else loaded.height)
     fixed: dict[str, Any] = {"width": w, "height": h}
@@ -337,14 +405,15 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
     if loaded is not scene:  # loaded here: its warnings are the log's (a Scene passed in was the caller's)
         for warning in loaded.warnings:
             say(f"warning: {warning}")
-    check_settings(loaded, [(n, v) for n, vs in knobs.items() for v in vs], fixed)
+    check_settings(variants, [(n, v) for n, vs in knobs.items() for v in vs], fixed)
     ref_settings = default_reference(knobs, reference, scene_spp=loaded.spp)
-    check_settings(loaded, ref_settings.items(), fixed, "reference setting")
+    check_settings(variants, ref_settings.items(), fixed, "reference setting")
 
     if reference_image is None:
         say(f"reference: {format_settings(ref_settings)} at {w}x{h} ...")
         t0 = time.perf_counter()
-        ref, ref_report = lumen_cpp.render(loaded, report=True, **{**fixed, **ref_settings})
+        ref, ref_report = lumen_cpp.render(variants.get(ref_settings), report=True,
+                                           **{**fixed, **scene_knobs.split(ref_settings)[1]})
         ref_ms = float(ref_report["ms_total"])
         say(f"reference: {ref_ms / 1e3:.1f} s (wall {time.perf_counter() - t0:.1f} s)")
     else:
@@ -358,12 +427,13 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
     rows = ChartResult()
     used_threads = 0
     for i, combo in enumerate(combos, 1):
-        settings = {**fixed, **combo}
+        combo_scene = variants.get(combo)
+        settings = {**fixed, **scene_knobs.split(combo)[1]}
         ms, wall = [], []
         image = None
         while len(ms) < repeats:
             t0 = time.perf_counter()
-            img, report = lumen_cpp.render(loaded, report=True, **settings)
+            img, report = lumen_cpp.render(combo_scene, report=True, **settings)
             wall.append((time.perf_counter() - t0) * 1e3)
             ms.append(float(report["ms_total"]))
             used_threads = int(report.get("threads", used_threads))
@@ -383,6 +453,7 @@ def run_chart(scene: Any, knobs: Mapping[str, Sequence[Any]], reference: Mapping
         row["on_pareto"] = flag
     rows.reference = ref_settings
     rows.reference_ms = ref_ms
+    rows.reference_image = ref
     rows.width, rows.height = w, h
     rows.threads = used_threads
     rows.scene_name = _scene_name(scene, loaded)
@@ -595,7 +666,8 @@ def add_parser(sub) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scene", metavar="SCENE.json")
     p.add_argument("--knob", action="append", metavar="NAME=V1,V2,...",
-                   help=f"a render setting and its values; repeat for more knobs ({', '.join(KNOBS)})")
+                   help=f"a render setting and its values; repeat for more knobs ({', '.join(KNOBS)}; "
+                        f"scene knobs: {', '.join(scene_knobs.SCENE_KNOBS)})")
     p.add_argument("-o", "--output", required=True, help="the chart to write (.png, .svg, .pdf)")
     p.add_argument("--csv", help="the numbers (default: next to the chart, same stem, .csv)")
     p.add_argument("--repeats", type=int, default=3, help="renders per setting, median kept (default 3)")
