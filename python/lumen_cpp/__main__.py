@@ -7,6 +7,7 @@
     python -m lumen_cpp plot-brdf MATERIAL.json -o LOBES.png [--angles 0,30,60,80 --channel C --log]
     python -m lumen_cpp chart SCENE.json --knob area_samples=1,4,16 --knob spp=1,4 -o CHART.png
                               [--csv CHART.csv --repeats 3 --reference area_samples=64,spp=64]
+    python -m lumen_cpp atlas [-o docs/atlas --quick]   # every chart and failure regime, with a page
 """
 from __future__ import annotations
 
@@ -84,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     plot_brdf.add_parser(sub)
     from . import chart
     chart.add_parser(sub)
+    from . import atlas
+    atlas.add_parser(sub)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

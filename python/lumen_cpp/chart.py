@@ -535,10 +535,13 @@ def _plain_log_ticks(axis, limits: tuple[float, float]) -> None:
         axis.set_minor_formatter(NullFormatter())
 
 
-def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None = None, dpi: int = 130) -> str:
+def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None = None, dpi: int = 130,
+               marks: Sequence[tuple[str, float, float]] = (), marks_label: str = "") -> str:
     """Error against time on log-log axes: one line per combination of the other knobs, along the
     first knob (its values written by the points), a marker (and colour) per value of the second
-    knob, a line style per value of the third and later; the Pareto front circled and joined."""
+    knob, a line style per value of the third and later; the Pareto front circled and joined.
+    marks: further points (label, ms, rel_rmse), drawn as red stars (e.g. quality: auto's
+    choices for several budgets), listed in the legend as marks_label."""
     plt = _require_matplotlib()
     from matplotlib.lines import Line2D
 
@@ -550,7 +553,7 @@ def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None =
     second_values = rows.knobs[second] if second else [None]
     rest_combos = combinations({n: rows.knobs[n] for n in rest}) if rest else [{}]
 
-    positive = [r["rel_rmse"] for r in rows if r["rel_rmse"] > 0]
+    positive = [r["rel_rmse"] for r in rows if r["rel_rmse"] > 0] + [e for _, _, e in marks if e > 0]
     floor = (min(positive) / 3.0) if positive else 1e-6  # where an error of 0 (= reference) is drawn
 
     def y_of(r):
@@ -584,6 +587,13 @@ def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None =
                 mec="black", mew=1.2, zorder=5)
         handles.append(Line2D([], [], color="black", lw=5, alpha=0.25, marker="o", ms=11, mfc="none", mec="black",
                               label="Pareto front"))
+    for label, ms, err in marks:
+        y = err if err > 0 else floor
+        ax.plot([ms], [y], ls="none", marker="*", ms=14, color="#d62728", mec="white", mew=0.7, zorder=6)
+        ax.annotate(label, (ms, y), xytext=(6, -11), textcoords="offset points", fontsize=7, color="#d62728",
+                    zorder=6)
+    if marks:
+        handles.append(Line2D([], [], ls="none", marker="*", ms=11, color="#d62728", label=marks_label or "marks"))
     if any(r["rel_rmse"] == 0 for r in rows):
         handles.append(Line2D([], [], ls="none", marker="v", color="0.4", label="error 0 (the reference's settings)"))
     ax.set_xscale("log")

@@ -1,0 +1,342 @@
+"""python -m lumen_cpp atlas: every speed/accuracy chart and every failure regime, regenerated
+into one folder with a page that shows them.
+
+    python -m lumen_cpp atlas [-o docs/atlas] [--quick] [--repeats 2] [--threads N]
+
+For each knob, on the scenes that exercise it (scenes/*.json, and a purpose-built near-field
+scene where none does), chart.run_chart renders the grid of settings and chart.plot_chart draws
+error against time with the Pareto front (CHARTS below: the scene, the knobs, the reference, the
+resolution). Where the scene loader accepts "render": {"quality": "auto", "target_error": e}
+(probed, not assumed), the settings auto picks for e in BUDGETS are rendered too, marked on the
+chart and tabled: the error reached, whether it meets e, its time, the fastest setting of the
+chart meeting e (on the Pareto front by construction) and the ratio of the two times. Then the
+failure regimes (regime_charts.py). Writes NAME.png and NAME.csv per chart and README.md, the
+page (pictures, tables, the machine, the command).
+
+--quick renders everything tiny (32 x 32, fewer values, one render per setting), for tests.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import os
+import statistics
+import sys
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from . import chart, failure_regimes, scene_knobs
+
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
+BUDGETS = (0.1, 0.03, 0.01, 0.003)
+QUICK_SKIPS = ("lights_area_samples",)  # too slow for --quick even at 32 x 32
+AUTO_TARGETS = {"met_share": 0.9, "time_ratio": 1.5}  # the issue's targets for quality: auto
+
+
+@dataclass(frozen=True)
+class AtlasChart:
+    """One error-against-time chart. scene: a file of scenes/ or a function giving a scene dict
+    (relative paths then resolve against scenes/). reference: the converged render's settings (its
+    image is shared by the charts of a scene with the same settings). auto: whether quality:
+    auto is marked (only where the reference is converged in what auto may change, spp first)."""
+    name: str
+    scene: str | Callable[[], dict]
+    knobs: Mapping[str, Sequence[Any]]
+    reference: Mapping[str, Any]
+    caption: str
+    size: tuple[int, int] = (192, 192)
+    auto: bool = True
+    quick_knobs: Mapping[str, Sequence[Any]] | None = None  # --quick (default: the first 2 values of each)
+
+
+def _near_field() -> dict:
+    return failure_regimes.near_field_floor(0.05, samples=16)
+
+
+CHARTS: tuple[AtlasChart, ...] = (
+    AtlasChart("cornell_spp_shading", "cornell.json", {"spp": [1, 2, 4, 8, 16], "shading": ["flat", "gouraud", "phong"]},
+               {"spp": 64, "shading": "phong"},
+               "Samples per pixel and the shading mode, Cornell room under a point light (Lambertian walls, "
+               "Blinn-Phong boxes): antialiasing dominates, flat shading only costs on the boxes."),
+    AtlasChart("cornell_area_samples", "cornell_area.json", {"area_samples": [1, 4, 16, 64], "spp": [1, 4, 16]},
+               {"area_samples": 64, "spp": 64},
+               "Samples per area light against samples per pixel, Cornell room under a 0.5 x 0.5 ceiling light: "
+               "a pixel averages spp x area_samples light points."),
+    AtlasChart("cornell_area_method", "cornell_area.json",
+               {"area_samples": [1, 4, 16, 64], "area_method": ["sampled", "exact"]},
+               {"area_samples": 64, "spp": 64, "area_method": "sampled"},
+               "Sampled against closed-form area lighting, same room: the closed form is never shadowed, so it "
+               "stops at the error of the boxes' missing soft shadows."),
+    AtlasChart("spheres_shading", "spheres.json", {"spp": [1, 4, 16], "shading": ["flat", "gouraud", "phong"]},
+               {"spp": 64, "shading": "phong"},
+               "Shading mode and samples per pixel on Phong and Blinn-Phong spheres (n = 8 to 512): Gouraud "
+               "misses the narrow highlights, flat shading facets them."),
+    AtlasChart("spheres_tessellation", "spheres.json", {"tessellation_px": [4, 2, 1, 0.5], "spp": [1, 4]},
+               {"tessellation_px": 0.125, "spp": 64},
+               "The spheres' tessellation (the facets' largest distance from the outline, in pixels)."),
+    AtlasChart("materials_fresnel_geometry", "materials.json",
+               {"fresnel": ["exact", "schlick"], "geometry": ["smith", "vcavity"]},
+               {"fresnel": "exact", "geometry": "smith"},
+               "Schlick against exact Fresnel and V-cavity against Smith G on every microfacet material of "
+               "scenes/materials.json (the conductors' exact term is the conductor formula).", auto=False),
+    AtlasChart("materials_spectral", "materials.json", {"spectral": [0, 4, 8, 16, 32]}, {"spectral": 128},
+               "RGB (0) against N wavelength bins; the measured metals are spectral (16 bins) even at 0.",
+               auto=False),
+    AtlasChart("near_field_area_light", _near_field,
+               {"area_samples": [1, 4, 16, 64, 256, 1024], "area_method": ["sampled", "exact"]},
+               {"area_method": "exact"},
+               "A floor 0.05 under a 1 x 1 light (the near field, failure_regimes.near_field_floor): point "
+               "sampling needs its points closer together than the distance; the closed form is exact here "
+               "(nothing occludes the light).", size=(96, 96)),
+    AtlasChart("lights_area_samples", "lights.json", {"area_samples": [1, 4, 16], "spp": [1, 4]},
+               {"area_samples": 32, "spp": 32},
+               "Sphere and tube area lights (scenes/lights.json, with a spot and an IES light): samples per "
+               "light against samples per pixel.", size=(128, 80)),
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# quality: auto
+
+
+def auto_available() -> bool:
+    """Whether this build's loader takes "render": {"quality": "auto", "target_error": e}."""
+    return scene_knobs.loader_accepts({"quality": "auto", "target_error": 0.01})
+
+
+def with_auto(doc: Mapping[str, Any], target_error: float) -> dict:
+    out = copy.deepcopy(dict(doc))
+    out.setdefault("render", {}).update(quality="auto", target_error=target_error)
+    return out
+
+
+@dataclass
+class AutoPoint:
+    budget: float
+    ms: float
+    rel_rmse: float
+    choices: list[str] = field(default_factory=list)
+
+
+def auto_row(point: AutoPoint, rows: Sequence[Mapping[str, Any]], knobs: Sequence[str]) -> dict[str, Any]:
+    """A table row for one budget: the error auto reached, whether it meets the budget, its time,
+    the fastest setting of the chart meeting the budget (none: no setting does) and auto's time
+    over that setting's."""
+    meeting = [r for r in rows if r["rel_rmse"] <= point.budget]
+    fastest = min(meeting, key=lambda r: r["ms_median"]) if meeting else None
+    return {
+        "budget": point.budget, "rel_rmse": point.rel_rmse, "met": point.rel_rmse <= point.budget,
+        "ms": point.ms, "choices": "; ".join(point.choices),
+        "fastest": chart.format_settings({k: fastest[k] for k in knobs}) if fastest else None,
+        "fastest_ms": fastest["ms_median"] if fastest else math.nan,
+        "ratio": point.ms / fastest["ms_median"] if fastest else math.nan,
+    }
+
+
+def auto_summary(table: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """How often auto met its budget, and how often its time was within AUTO_TARGETS["time_ratio"]
+    of the fastest setting meeting it (among the budgets some setting meets)."""
+    met = sum(1 for r in table if r["met"])
+    compared = [r for r in table if math.isfinite(r["ratio"])]
+    fast = sum(1 for r in compared if r["ratio"] <= AUTO_TARGETS["time_ratio"])
+    return {"cases": len(table), "met": met, "compared": len(compared), "within_ratio": fast}
+
+
+# ---------------------------------------------------------------------------------------------
+# Running
+
+
+class Atlas:
+    """Renders the charts, sharing each scene's reference images and auto renders between them."""
+
+    def __init__(self, out: Path, quick: bool, repeats: int, threads: int | None, log: Callable[[str], Any]):
+        self.out, self.quick, self.repeats, self.threads, self.log = out, quick, repeats, threads, log
+        self.references: dict[str, tuple[np.ndarray, float]] = {}
+        self.autos: dict[str, list[AutoPoint]] = {}
+        self.auto = auto_available()
+
+    def size(self, c: AtlasChart) -> tuple[int, int]:
+        return (32, 32) if self.quick else c.size
+
+    def knobs(self, c: AtlasChart) -> dict[str, list[Any]]:
+        if not self.quick:
+            return {k: list(v) for k, v in c.knobs.items()}
+        return {k: list(v) for k, v in (c.quick_knobs or {k: list(v)[:2] for k, v in c.knobs.items()}).items()}
+
+    def document(self, c: AtlasChart) -> tuple[dict, str]:
+        if callable(c.scene):
+            return c.scene(), str(SCENES)
+        return json.loads((SCENES / c.scene).read_text(encoding="utf-8")), str(SCENES)
+
+    def scene_key(self, c: AtlasChart) -> str:
+        return c.scene if isinstance(c.scene, str) else c.name
+
+    def run(self, c: AtlasChart) -> dict[str, Any] | None:
+        if any(not scene_knobs.available(k) for k in c.knobs if scene_knobs.is_scene_knob(k)):
+            self.log(f"{c.name}: skipped (this build's loader lacks a scene knob of {', '.join(c.knobs)})")
+            return None
+        doc, base_dir = self.document(c)
+        w, h = self.size(c)
+        reference = dict(c.reference)
+        if self.quick and "area_samples" in reference:
+            reference["area_samples"] = min(reference["area_samples"], 16)
+        if self.quick and "spp" in reference:
+            reference["spp"] = min(reference["spp"], 16)
+        ref_key = f"{self.scene_key(c)} {w}x{h} {sorted(reference.items())}"
+        known = self.references.get(ref_key)
+        rows = chart.run_chart(doc, self.knobs(c), reference, repeats=self.repeats, width=w, height=h,
+                               threads=self.threads, repeat_seconds=2.0, base_dir=base_dir,
+                               reference_image=known[0] if known else None,
+                               log=lambda line: self.log(f"{c.name}: {line}"))
+        if known:
+            rows.reference_ms = known[1]
+        self.references[ref_key] = (rows.reference_image, rows.reference_ms)
+        rows.scene_name = c.scene if isinstance(c.scene, str) else c.name
+        knobs = list(rows.knobs)
+        table = []
+        if self.auto and c.auto:
+            points = self.auto_points(c, doc, base_dir, w, h, rows.reference_image, ref_key)
+            table = [auto_row(p, rows, knobs) for p in points]
+        marks = [(f"auto {r['budget']:g}", r["ms"], r["rel_rmse"]) for r in table]
+        png = self.out / f"{c.name}.png"
+        chart.plot_chart(rows, png, marks=marks, marks_label="quality: auto (budget)", dpi=80)
+        chart.write_csv(rows, knobs, self.out / f"{c.name}.csv")
+        return {"chart": c, "rows": rows, "auto": table}
+
+    def auto_points(self, c, doc, base_dir, w, h, ref, ref_key) -> list[AutoPoint]:
+        """quality: auto's render for each budget, timed like a chart's setting, against the
+        reference (one set per scene, resolution and reference)."""
+        import lumen_cpp
+
+        if ref_key in self.autos:
+            return self.autos[ref_key]
+        points = []
+        for budget in BUDGETS:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                scene = lumen_cpp.load_scene(with_auto(doc, budget), base_dir=base_dir)
+            fixed = {"width": w, "height": h, **({"threads": self.threads} if self.threads is not None else {})}
+            ms, image, report = [], None, {}
+            for _ in range(self.repeats):
+                img, report = lumen_cpp.render(scene, report=True, **fixed)
+                ms.append(float(report["ms_total"]))
+                image = img if image is None else image
+            err = chart.relative_rmse(image, ref)
+            points.append(AutoPoint(budget, statistics.median(ms), err, list(report.get("choices", []))))
+            self.log(f"{c.name}: auto {budget:g}: {statistics.median(ms):.1f} ms, rel. RMSE {err:.3g}")
+        self.autos[ref_key] = points
+        return points
+
+
+# ---------------------------------------------------------------------------------------------
+# The page
+
+
+def _fmt_ms(ms: float) -> str:
+    return "–" if not math.isfinite(ms) else f"{ms:.1f}"
+
+
+def chart_section(result: Mapping[str, Any]) -> list[str]:
+    c, rows, table = result["chart"], result["rows"], result["auto"]
+    knobs = list(rows.knobs)
+    lines = [f"### {c.name}", "", c.caption, "",
+             f"Scene `{rows.scene_name}`, {rows.width}×{rows.height}; reference: "
+             f"{chart.format_settings(rows.reference)} ({chart._duration(rows.reference_ms)}).", "",
+             f"![{c.name}]({c.name}.png)", "",
+             "| " + " | ".join(knobs) + " | ms | rel. RMSE | Pareto |",
+             "|" + " --- |" * (len(knobs) + 3)]
+    for r in rows:
+        lines.append("| " + " | ".join(chart._fmt_value(r[k]) for k in knobs) +
+                     f" | {r['ms_median']:.1f} | {r['rel_rmse']:.3g} | {'*' if r['on_pareto'] else ''} |")
+    if table:
+        lines += ["", "`quality: auto`:", "",
+                  "| budget | rel. RMSE | met | ms | auto's choices | fastest setting meeting it | ms | ratio |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for a in table:
+            ratio = f"{a['ratio']:.2f}" if math.isfinite(a["ratio"]) else "–"
+            lines.append(f"| {a['budget']:g} | {a['rel_rmse']:.3g} | {'yes' if a['met'] else '**no**'} | "
+                         f"{_fmt_ms(a['ms'])} | {a['choices'] or '–'} | {a['fastest'] or 'none in the chart'} | "
+                         f"{_fmt_ms(a['fastest_ms'])} | {ratio} |")
+    lines += ["", f"Numbers: [{c.name}.csv]({c.name}.csv).", ""]
+    return lines
+
+
+def write_page(out: Path, results: Sequence[Mapping[str, Any]], regimes: Sequence[Mapping[str, Any]],
+               auto: bool, command: str, seconds: float, skipped: Sequence[str] = ()) -> Path:
+    """docs/atlas/README.md: the summary of quality: auto against its targets, each chart with its
+    table, then the failure regimes."""
+    table = [a for r in results for a in r["auto"]]
+    lines = ["# The atlas: speed against accuracy, and where the methods fail", "",
+             f"Made by `{command}` in {chart._duration(seconds * 1e3)} on {chart.machine()} "
+             f"(every chart's time is lumen's own ms_total, the median of up to the renders shown in its "
+             f"axis label). Error: the relative RMSE against the chart's reference render, "
+             f"√mean((img − ref)²) / √mean(ref²) over all pixels and channels (linear). Regenerate with "
+             f"`python -m lumen_cpp atlas` (about 5 minutes on 2 cores).", ""]
+    if not auto:
+        lines += ["`quality: auto` is not in this build (its scene loader does not take "
+                  "`\"render\": {\"quality\": \"auto\", \"target_error\": e}`): the charts carry no auto points.", ""]
+    elif table:
+        s = auto_summary(table)
+        lines += [f"`quality: auto`, budgets {', '.join(f'{b:g}' for b in BUDGETS)} on every chart marked with it: "
+                  f"the budget was met in **{s['met']} of {s['cases']}** cases (target: "
+                  f"{AUTO_TARGETS['met_share']:.0%}); where some setting of the chart meets the budget "
+                  f"({s['compared']} cases), auto's time was within {AUTO_TARGETS['time_ratio']:g}x of the "
+                  f"fastest such setting in **{s['within_ratio']}**.", ""]
+    lines += ["## Speed against accuracy", ""]
+    for r in results:
+        lines += chart_section(r)
+    if skipped:
+        lines += [f"Not drawn with this build (its loader lacks a knob's key): {', '.join(skipped)}.", ""]
+    lines += ["## Where the methods fail, measured", "",
+              "Each regime has a test in `tests/python/test_failure_regimes.py` that checks these numbers "
+              "against closed forms in numpy and the output's finiteness over seeded random sweeps.", ""]
+    for g in regimes:
+        lines += [f"### {g['title']}", "", g["caption"], "", f"![{g['name']}]({g['name']}.png)", ""]
+        if g.get("table"):
+            header, *body = g["table"]
+            lines += ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+            lines += ["| " + " | ".join(row) + " |" for row in body]
+            lines.append("")
+    path = out / "README.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    from . import regime_charts
+
+    chart._require_matplotlib()
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.monotonic()
+    say = (lambda line: print(f"lumen: atlas: {line}", file=sys.stderr, flush=True))
+    atlas = Atlas(out, args.quick, args.repeats if not args.quick else 1, args.threads, say)
+    if not atlas.auto:
+        say("quality: auto is not in this build: no auto points")
+    charts = [c for c in CHARTS if not (args.quick and c.name in QUICK_SKIPS)]
+    results = [r for r in (atlas.run(c) for c in charts) if r is not None]
+    skipped = [c.name for c in charts if c.name not in {r["chart"].name for r in results}]
+    regimes = regime_charts.draw_all(out, args.quick, say)
+    command = "python -m lumen_cpp atlas" + (f" -o {args.output}" if args.output != "docs/atlas" else "") + \
+        (" --quick" if args.quick else "")
+    page = write_page(out, results, regimes, atlas.auto, command, time.monotonic() - start, skipped)
+    print(f"wrote {len(results)} charts, {len(regimes)} regime charts and {page} in "
+          f"{chart._duration((time.monotonic() - start) * 1e3)}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("atlas", help="every speed/accuracy chart and failure regime into docs/atlas (matplotlib)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("-o", "--output", default="docs/atlas", help="the folder to write (default docs/atlas)")
+    p.add_argument("--quick", action="store_true", help="tiny renders, fewer values: seconds, for tests")
+    p.add_argument("--repeats", type=int, default=2, help="renders per setting, median kept (default 2)")
+    p.add_argument("--threads", type=int, help="render threads (default: the scenes'; 0: all cores)")
+    p.set_defaults(run=run)
