@@ -64,16 +64,17 @@ CHARTS: tuple[AtlasChart, ...] = (
     AtlasChart("cornell_spp_shading", "cornell.json", {"spp": [1, 2, 4, 8, 16], "shading": ["flat", "gouraud", "phong"]},
                {"spp": 64, "shading": "phong"},
                "Samples per pixel and the shading mode, Cornell room under a point light (Lambertian walls, "
-               "Blinn-Phong boxes): antialiasing dominates, flat shading only costs on the boxes."),
+               "Blinn-Phong boxes): the light's hot spot on the 2-triangle ceiling dominates the image, and flat and "
+               "Gouraud shading miss it (an error near 1): the failure of regime_gouraud_highlight below."),
     AtlasChart("cornell_area_samples", "cornell_area.json", {"area_samples": [1, 4, 16, 64], "spp": [1, 4, 16]},
                {"area_samples": 64, "spp": 64},
                "Samples per area light against samples per pixel, Cornell room under a 0.5 x 0.5 ceiling light: "
                "a pixel averages spp x area_samples light points."),
     AtlasChart("cornell_area_method", "cornell_area.json",
                {"area_samples": [1, 4, 16, 64], "area_method": ["sampled", "exact"]},
-               {"area_samples": 64, "spp": 64, "area_method": "sampled"},
-               "Sampled against closed-form area lighting, same room: the closed form is never shadowed, so it "
-               "stops at the error of the boxes' missing soft shadows."),
+               {"area_samples": 256, "area_method": "sampled"},
+               "Sampled against closed-form area lighting, same room at its own 4 spp: the closed form is never "
+               "shadowed, so it stops at the error of the boxes' missing soft shadows.", auto=False),
     AtlasChart("spheres_shading", "spheres.json", {"spp": [1, 4, 16], "shading": ["flat", "gouraud", "phong"]},
                {"spp": 64, "shading": "phong"},
                "Shading mode and samples per pixel on Phong and Blinn-Phong spheres (n = 8 to 512): Gouraud "
@@ -277,8 +278,7 @@ def write_page(out: Path, results: Sequence[Mapping[str, Any]], regimes: Sequenc
              f"Made by `{command}` in {chart._duration(seconds * 1e3)} on {chart.machine()} "
              f"(every chart's time is lumen's own ms_total, the median of up to the renders shown in its "
              f"axis label). Error: the relative RMSE against the chart's reference render, "
-             f"√mean((img − ref)²) / √mean(ref²) over all pixels and channels (linear). Regenerate with "
-             f"`python -m lumen_cpp atlas` (about 5 minutes on 2 cores).", ""]
+             f"√mean((img − ref)²) / √mean(ref²) over all pixels and channels (linear).", ""]
     if not auto:
         lines += ["`quality: auto` is not in this build (its scene loader does not take "
                   "`\"render\": {\"quality\": \"auto\", \"target_error\": e}`): the charts carry no auto points.", ""]

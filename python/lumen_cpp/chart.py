@@ -610,7 +610,7 @@ def plot_chart(rows: ChartResult, output: str | os.PathLike, title: str | None =
     fig.legend(handles=handles, loc="outside right upper", fontsize=8, title=f"points labelled\nwith {first}",
                title_fontsize=8, frameon=False)
     fig.supxlabel(f"reference: {format_settings(rows.reference) or 'the scene as it is'} "
-                  f"({_duration(rows.reference_ms)}).   rel. RMSE = √mean((img − ref)²) / √mean(ref²), "
+                  f"({_duration(rows.reference_ms)}).\nrel. RMSE = √mean((img − ref)²) / √mean(ref²), "
                   "over all pixels and channels (linear)", fontsize=8, color="0.2")
     if title is None:
         title = (f"Speed against accuracy: {rows.scene_name}, {rows.width}×{rows.height}, "

@@ -88,7 +88,7 @@ def draw_fresnel(out: Path, quick: bool) -> dict[str, Any]:
                   "conductor η 1.2, k 7 (aluminium)": {**base, "eta": [1.2] * 3, "k": [7.0] * 3, "fresnel": "conductor"},
                   "conductor η 2.5, k 3": {**base, "eta": [2.5] * 3, "k": [3.0] * 3, "fresnel": "conductor"}})
     plt, fig, (ax,) = _figure()
-    table = [["material", "largest |relative error|", "at φ", "at 45°"]]
+    table = [["material", "largest relative error (absolute value)", "at φ", "at 45°"]]
     for label, mat in cases.items():
         err = fr.mirror_ratio(mat, {"fresnel": "schlick"}, theta) - 1
         ax.plot(np.degrees(theta), 100 * err, label=label, ls="-" if "dielectric" in label else "--")
@@ -103,7 +103,7 @@ def draw_fresnel(out: Path, quick: bool) -> dict[str, Any]:
     _save(plt, fig, out, "regime_fresnel_schlick")
     return {"name": "regime_fresnel_schlick", "title": "Schlick's Fresnel at high index and for conductors",
             "caption": "F_schlick/F_exact − 1 from lumen_cpp.brdf in the mirror configuration (H = N, so D and G "
-                       "cancel). At η = 1.5 the absolute error stays under 0.04 but the relative one reaches 21%; it "
+                       "cancel). At η = 1.5 the absolute error stays under 0.04 but the relative one exceeds 20%; it "
                        "grows with the index and for conductors of small k/η. The fix is `\"fresnel\": \"exact\"` "
                        "(or `\"conductor\"`); the render cost is in materials_fresnel_geometry above.",
             "table": table}
@@ -195,6 +195,8 @@ def draw_shadows(out: Path, quick: bool) -> dict[str, Any]:
     x = np.arange(len(scales))
     a2.bar(x - 0.2, [a for a, _ in large], 0.4, label="acne pixels (open floor)")
     a2.bar(x + 0.2, [lk for _, lk in large], 0.4, label="leak pixels (behind the wall)")
+    for i, (a, lk) in enumerate(large):
+        a2.annotate(f"{a} / {lk}", (i, 0.1), ha="center", fontsize=7)
     a2.set_xticks(x, labels, fontsize=7)
     a2.set_ylim(0, max(5, max(max(p) for p in large) * 1.2))
     a2.set_xlabel("scene scale and offset of a floor 1e5·scale across")
