@@ -22,7 +22,6 @@ import math
 import numpy as np
 import pytest
 
-import lumen_cpp
 from lumen_cpp import failure_regimes as fr
 from scene_math import normalize
 
