@@ -8,6 +8,7 @@
     python -m lumen_cpp chart SCENE.json --knob area_samples=1,4,16 --knob spp=1,4 -o CHART.png
                               [--csv CHART.csv --repeats 3 --reference area_samples=64,spp=64]
     python -m lumen_cpp docs-images [--scenes scenes --output docs/images --width 320 --force]
+    python -m lumen_cpp atlas [-o docs/atlas --quick]   # every chart and failure regime, with a page
 """
 from __future__ import annotations
 
@@ -95,9 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="PNG: multiply by 2^STOPS before the tone curve (overrides image.exposure)")
     r.add_argument("--tonemap", choices=["clamp", "reinhard", "aces"], help="PNG: the tone curve (overrides image.tonemap)")
     r.set_defaults(run=_render)
-    from . import bench, chart, docs_images, plot_brdf
+    from . import atlas, bench, chart, docs_images, plot_brdf
 
-    for module in (bench, plot_brdf, chart, docs_images):
+    for module in (bench, plot_brdf, chart, atlas, docs_images):
         module.add_parser(sub)
     return parser
 

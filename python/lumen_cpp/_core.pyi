@@ -4,7 +4,7 @@ Every public name of the module is here, and nothing else public: tests/python/t
 checks both ways, and runs mypy's stubtest against the compiled module when mypy is installed.
 Names with a leading underscore exist only for typing.
 """
-from typing import Any, Callable, Literal, TypedDict, overload
+from typing import Any, Callable, Literal, NotRequired, TypedDict, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -34,6 +34,7 @@ class _RenderReport(TypedDict):
     samples: int
     shadow_rays: int
     threads: int
+    choices: NotRequired[list[str]]  # render "quality": "auto": what each material, light and object took
 
 class _ShadowRayRate(TypedDict):
     """replay_shadow_rays()'s dict."""

@@ -10,7 +10,7 @@ import pytest
 
 from package_env import subprocess_env
 
-COMMANDS = ["render", "bench", "plot-brdf", "chart", "docs-images"]
+COMMANDS = ["render", "bench", "plot-brdf", "chart", "atlas", "docs-images"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
