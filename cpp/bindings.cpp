@@ -122,7 +122,10 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["samples"] = s.samples;
   d["shadow_rays"] = s.shadow_rays;
   d["threads"] = s.threads;
-  if (!s.choices.empty()) d["choices"] = s.choices;
+  if (!s.choices.empty()) {
+    d["choices"] = s.choices;
+    d["ms_budget"] = s.ms_budget;
+  }
   return d;
 }
 

@@ -47,6 +47,29 @@ void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choice
   }
 }
 
+// Ericson, Real-Time Collision Detection (2005), 5.1.5: the point of triangle abc nearest to p,
+// by the Voronoi region of p among the triangle's vertices, edges and face.
+static vec3 closest_point_on_triangle(vec3 p, vec3 a, vec3 b, vec3 c) {
+  const vec3 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0f && d2 <= 0.0f) return a;
+  const vec3 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0f && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return a + ab * (d1 / (d1 - d3));
+  const vec3 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0f && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return a + ac * (d2 / (d2 - d6));
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const float denom = va + vb + vc;
+  if (!(std::fabs(denom) > 0.0f)) return a;  // a degenerate triangle
+  return a + ab * (vb / denom) + ac * (vc / denom);
+}
+
 int adaptive_sample_count(float omega, int spp, float budget) {
   const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
   const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
@@ -63,17 +86,17 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
                                    ? std::sqrt(2.0f) : 1.0f);
   float area = 0.0f;
   for (int k = 0; k < light.samples; ++k) area += light.sample(k, 0).area;
-  // The nearest surface that is not the light's own, and, for a one-sided planar light, lies in
-  // front of it (behind, it gets nothing).
+  // The nearest surface that is not the light's own and, for a one-sided planar light, reaches
+  // in front of it (behind, it gets nothing).
   const vec3 facing = light.is_planar() && !light.two_sided ? light.emitter_normal : vec3(0.0f);
   float nearest = std::numeric_limits<float>::infinity();
   for (size_t t = 0; t < g.triangles.size(); ++t) {
     if (int(g.triangle_object[t]) == emitter) continue;
-    for (int k = 0; k < 3; ++k) {
-      const vec3 to = g.position[g.triangles[t][k]] - centre;
-      if (glm::dot(to, facing) < 0.0f) continue;
-      nearest = std::min(nearest, glm::length(to));
-    }
+    const uvec3 v = g.triangles[t];
+    const vec3 a = g.position[v.x], b = g.position[v.y], c = g.position[v.z];
+    if (glm::dot(a - centre, facing) < 0.0f && glm::dot(b - centre, facing) < 0.0f && glm::dot(c - centre, facing) < 0.0f)
+      continue;
+    nearest = std::min(nearest, glm::length(closest_point_on_triangle(centre, a, b, c) - centre));
   }
   const float d = std::max(nearest - reach, 1e-3f * reach);
   const float omega = std::isfinite(d) ? std::min(2.0f * glm::pi<float>(), area / (d * d)) : 0.0f;
@@ -124,6 +147,37 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
            format(" shading (%.3g triangles over %.3g pixels; Gouraud's normal error bound %.3g)", triangles, pixels,
                   error);
   return gouraud ? ShadingMode::gouraud : ShadingMode::phong;
+}
+
+static double relative_rmse(const std::vector<float>& a, const std::vector<float>& ref) {
+  double diff = 0.0, sum = 0.0;
+  for (size_t i = 0; i < std::min(a.size(), ref.size()); ++i) {
+    const double d = double(a[i]) - double(ref[i]);
+    diff += d * d, sum += double(ref[i]) * double(ref[i]);
+  }
+  return sum > 0.0 ? std::sqrt(diff / sum) : 0.0;
+}
+
+int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
+               float budget, std::string& choice) {
+  const double r14 = relative_rmse(one, four), r416 = relative_rmse(four, sixteen);
+  const double beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
+  const double e1 = 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
+  const int spp = int(std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0));
+  choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured at a quarter of the "
+                  "resolution)", spp, e1, beta);
+  return spp;
+}
+
+float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float budget, std::string& choice) {
+  double outline = 0.0;  // pixels along the spheres' outlines
+  for (const Object& o : scene.objects)
+    if (!o.mesh) outline += 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
+  const double share = std::min(1.0, outline / (double(scene.render.width) * double(scene.render.height)));
+  if (!(share > 0.0)) return scene.render.tessellation_px;  // no sphere in view: nothing to choose
+  const float px = float(std::clamp(double(budget) / (0.6 * std::sqrt(share)), 0.02, 0.5));
+  choice = format("%.3g px (the spheres' outlines cover %.3g of the image)", px, share);
+  return px;
 }
 
 bool anything_can_occlude(const Scene& scene) {

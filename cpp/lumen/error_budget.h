@@ -15,7 +15,11 @@
 //                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
 //                the material's exponent n (the interpolation error of a quadratic), and cheaper:
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
+//   pixels       samples per pixel from the aliasing measured at a quarter of the resolution;
+//   spheres      tessellation_px from the share of the image along their outlines;
 //   shadows      no BVH and no shadow ray when nothing can occlude: a single convex object.
+// The budget is shared in quadrature (renderer.cpp): Fresnel 0.4ε, pixels 0.55ε, area lights
+// 0.55ε, spheres 0.45ε.
 #pragma once
 #include <string>
 #include <vector>
@@ -48,6 +52,21 @@ int adaptive_sample_count(float omega, int spp, float budget);
 // The shading mode of object o under the budget (its own mode when it gives one).
 ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
                            float budget, std::string& choice);
+
+// Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and
+// 16 samples. With the error e(s) = e₁·s^(-β) of s stratified samples (β = 1/2 for noise-like
+// detail, 3/4 for edges, up to 1), the relative RMSEs between them are r₁₄ = e₁·√(1 + 4^(-2β))
+// and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁. At 4x the
+// resolution e₁ falls, by ½ if only edges alias (their pixels' share falls 4x); measured on
+// scenes/ between 0.22 and 0.65: 0.6 is taken. spp = ⌈(0.6·e₁ / budget)^(1/β)⌉ in [1, 256].
+int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
+               float budget, std::string& choice);
+
+// render.tessellation_px under the budget: a silhouette whose facets stray t pixels from the
+// true outline errs by ~0.6·t in the pixels along it (their covered share, at a contrast of 1),
+// a share f = Σ 2πρ / (W·H) of the image: relative RMSE ≈ 0.6·t·√f, so t = budget / (0.6·√f),
+// in [0.02, 0.5] (0.5 is the fixed rule's). Without a sphere in view: the scene's own, no choice.
+float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float budget, std::string& choice);
 
 // Whether any surface of the scene can shadow another (false: one convex object).
 bool anything_can_occlude(const Scene& scene);

@@ -278,27 +278,86 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   return image;
 }
 
+// A copy of the scene at a quarter of its resolution (at least 8 pixels a side, if it has them),
+// for the budget's measuring passes.
+static Scene quarter_of(const Scene& scene, int spp) {
+  Scene q = scene;
+  q.render.width = std::max(std::min(8, scene.render.width), scene.render.width / 4);
+  q.render.height = std::max(std::min(8, scene.render.height), scene.render.height / 4);
+  q.render.spp = spp;
+  q.render.automatic_quality = false;
+  return q;
+}
+
+// The same for measuring aliasing alone, without the noise of the area lights' point sets: a
+// polygonal light takes its closed form, unshadowed; the others become a point light at their
+// centre with their on-axis intensity Le·A, casting no shadow (their own surface would hide it).
+// (Soft shadows alias little; what is measured is the edges of surfaces, highlights, textures.)
+static Scene aliasing_pass(const Scene& scene, int spp) {
+  Scene q = quarter_of(scene, spp);
+  for (Light& l : q.lights) {
+    auto* a = std::get_if<AreaLight>(&l.model);
+    if (!a) continue;
+    if (a->is_planar()) {
+      a->method = AreaLight::Method::exact;
+      l.casts_shadows = false;
+      continue;
+    }
+    AreaLight world = *a;
+    world.set_frame(mat4(1.0f));
+    float area = 0.0f;
+    for (int k = 0; k < world.samples; ++k) area += world.sample(k, 0).area;
+    PointLight p;
+    p.position = vec3(world.frame_from_light * vec4(0.0f, 0.0f, 0.0f, 1.0f));
+    p.intensity = a->radiance * area;
+    l = Light{LightModel{p}, false};
+  }
+  return q;
+}
+
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
   if (!scene.render.automatic_quality) return render_frame(scene, stats, progress, nullptr, {});
-  // The materials' choices first: they do not depend on the view (a copy, sharing the cache).
-  share_render_cache(scene);
+  // The budget's shares, adding up in quadrature to about ε: the Fresnel approximation 0.4ε, the
+  // pixels' samples 0.55ε, the area lights' samples 0.55ε, the spheres' facets 0.45ε.
+  const float budget = scene.render.target_error;
+  const auto t_start = Clock::now();
+  share_render_cache(scene);  // the copies share the scene's buffers and BVH
   Scene chosen = scene;
   std::vector<std::string> choices;
-  choose_fresnel(chosen, scene.render.target_error, choices);
+  choose_fresnel(chosen, 0.4f * budget, choices);
+  {
+    const FrameTransforms xf{view_from_world(scene.camera), clip_from_view(scene.camera, scene.render.width, scene.render.height),
+                             focal_length_px(scene.camera, scene.render.width, scene.render.height)};
+    std::string choice;
+    chosen.render.tessellation_px = choose_tessellation_px(chosen, xf, 0.45f * budget, choice);
+    if (!choice.empty()) choices.push_back("render.tessellation_px: " + choice);
+  }
+  // Samples per pixel, from the aliasing that a quarter-resolution frame shows at 1, 4 and 16.
+  {
+    const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
+    const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
+    const Image sixteen = render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {});
+    std::string choice;
+    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, 0.55f * budget, choice);
+    choices.push_back("render.spp: " + choice);
+  }
+  chosen.render.target_error = 0.55f * budget;  // the area lights' share (shading.cpp)
   PilotPass pilot;
   bool adaptive = false;
   for (const Light& l : scene.lights)
     if (const auto* a = std::get_if<AreaLight>(&l.model)) adaptive = adaptive || a->method != AreaLight::Method::exact;
   if (adaptive) {
-    Scene quarter = chosen;
-    quarter.render.width = std::max(1, chosen.render.width / 4);
-    quarter.render.height = std::max(1, chosen.render.height / 4);
-    quarter.render.spp = 1;
     pilot.measuring = true;
-    render_frame(quarter, nullptr, {}, nullptr, {}, &pilot);
+    render_frame(quarter_of(chosen, 1), nullptr, {}, nullptr, {}, &pilot);
     pilot.measuring = false;
   }
-  return render_frame(chosen, stats, progress, nullptr, std::move(choices), adaptive ? &pilot : nullptr);
+  const double ms_budget = ms_since(t_start);
+  Image image = render_frame(chosen, stats, progress, nullptr, std::move(choices), adaptive ? &pilot : nullptr);
+  if (stats) {
+    stats->ms_budget = ms_budget;
+    stats->ms_total += ms_budget;
+  }
+  return image;
 }
 
 ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {

@@ -20,6 +20,7 @@ struct Image {
 
 struct RenderStats {
   double ms_total = 0, ms_vertex = 0, ms_setup = 0, ms_bvh = 0, ms_tiles = 0;
+  double ms_budget = 0;  // quality "auto": its measuring passes (part of ms_total)
   double thread_ms_raster = 0, thread_ms_shade = 0;  // summed over threads
   double thread_ms_shadow_rays = 0;                  // part of shade: inside Embree
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;

@@ -255,7 +255,7 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   const ViewLight& pilot = *f.pilot_light[l];
   const bool shadowed = f.tracer && f.lights[l].casts_shadows;
   const auto* area = std::get_if<AreaLight>(&f.lights[l].model);
-  const bool closed_form = area && area->is_planar() && area->method == AreaLight::Method::automatic;
+  const bool closed_form = area && area->is_planar();  // (under the budget, "sampled" gives way too)
   sc.pilots.clear();
   auto start = [&](const SurfaceSample& s, uint32_t owner) {
     const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];

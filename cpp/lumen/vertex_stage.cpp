@@ -23,6 +23,16 @@ const Mesh& TessellationCache::sphere(int segments) {
   return it->second;
 }
 
+float sphere_outline_px(const Object& o, const FrameTransforms& t) {
+  const mat4 world_from_model = o.world_from_model * glm::translate(mat4(1.0f), o.sphere.center) *
+                                glm::scale(mat4(1.0f), vec3(o.sphere.radius));
+  // Seen from the sphere's nearest point: conservative.
+  const vec3 c = vec3(t.view_from_world * world_from_model * vec4(0, 0, 0, 1));
+  const float r = o.sphere.radius * max_scale(o.world_from_model);
+  const float depth = std::max(glm::length(c) - r, 1e-6f);
+  return std::min(r * t.focal_px / depth, 1e7f);
+}
+
 std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms& t, TessellationCache& cache) {
   // First the segment count each sphere's size on screen asks for, then, if their triangles
   // together (about N² each) would pass kSphereTriangleBudget, all scaled down to fit: spheres
@@ -33,13 +43,7 @@ std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
     if (o.mesh) continue;
-    mat4 world_from_model = o.world_from_model * glm::translate(mat4(1.0f), o.sphere.center) *
-                            glm::scale(mat4(1.0f), vec3(o.sphere.radius));
-    // Radius of the outline in pixels, seen from the nearest point of the sphere (conservative).
-    vec3 c = vec3(t.view_from_world * world_from_model * vec4(0, 0, 0, 1));
-    float r = o.sphere.radius * max_scale(o.world_from_model);
-    float depth = std::max(glm::length(c) - r, 1e-6f);
-    segments[i] = sphere_segments(std::min(r * t.focal_px / depth, 1e7f), scene.render.tessellation_px);
+    segments[i] = sphere_segments(sphere_outline_px(o, t), scene.render.tessellation_px);
     total += double(segments[i]) * segments[i];
   }
   const double shrink = total > kSphereTriangleBudget ? std::sqrt(kSphereTriangleBudget / total) : 1.0;

@@ -43,6 +43,8 @@ struct FrameObject {
   bool operator==(const FrameObject& o) const { return mesh == o.mesh && world_from_model == o.world_from_model; }
 };
 std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms& t, TessellationCache& cache);
+// The radius in pixels of sphere object o's outline (its tessellation rule's ρ, primitives.h).
+float sphere_outline_px(const Object& o, const FrameTransforms& t);
 
 // Fills g (its buffers are reused: a frame allocates only where it has more to hold).
 void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t, int threads,
