@@ -61,25 +61,26 @@ def _near_field() -> dict:
 
 CHARTS: tuple[AtlasChart, ...] = (
     AtlasChart("cornell_spp_shading", "cornell.json", {"spp": [1, 2, 4, 8, 16], "shading": ["flat", "gouraud", "phong"]},
-               {"spp": 64, "shading": "phong"},
+               {"spp": 256, "shading": "phong"},
                "Samples per pixel and the shading mode, Cornell room under a point light (Lambertian walls, "
                "Blinn-Phong boxes): the light's hot spot on the 2-triangle ceiling dominates the image, and flat and "
                "Gouraud shading miss it (an error near 1): the failure of regime_gouraud_highlight below."),
     AtlasChart("cornell_area_samples", "cornell_area.json", {"area_samples": [1, 4, 16, 64], "spp": [1, 4, 16]},
-               {"area_samples": 64, "spp": 64},
+               {"area_samples": 64, "spp": 256},
                "Samples per area light against samples per pixel, Cornell room under a 0.5 x 0.5 ceiling light: "
-               "a pixel averages spp x area_samples light points."),
+               "a pixel averages spp x area_samples light points.", size=(128, 128)),
     AtlasChart("cornell_area_method", "cornell_area.json",
                {"area_samples": [1, 4, 16, 64], "area_method": ["sampled", "exact"]},
                {"area_samples": 256, "area_method": "sampled"},
                "Sampled against closed-form area lighting, same room at its own 4 spp: the closed form is never "
                "shadowed, so it stops at the error of the boxes' missing soft shadows.", auto=False),
     AtlasChart("spheres_shading", "spheres.json", {"spp": [1, 4, 16], "shading": ["flat", "gouraud", "phong"]},
-               {"spp": 64, "shading": "phong"},
+               {"spp": 256, "shading": "phong", "tessellation_px": 0.05},
                "Shading mode and samples per pixel on Phong and Blinn-Phong spheres (n = 8 to 512): Gouraud "
-               "misses the narrow highlights, flat shading facets them."),
+               "misses the narrow highlights, flat shading facets them. (The reference's spheres are "
+               "tessellated to 0.05 px: the settings' 0.5 px facets are part of their error.)"),
     AtlasChart("spheres_tessellation", "spheres.json", {"tessellation_px": [4, 2, 1, 0.5], "spp": [1, 4]},
-               {"tessellation_px": 0.125, "spp": 64},
+               {"tessellation_px": 0.05, "spp": 256},
                "The spheres' tessellation (the facets' largest distance from the outline, in pixels)."),
     AtlasChart("materials_fresnel_geometry", "materials.json",
                {"fresnel": ["exact", "schlick"], "geometry": ["smith", "vcavity"]},
@@ -96,7 +97,7 @@ CHARTS: tuple[AtlasChart, ...] = (
                "sampling needs its points closer together than the distance; the closed form is exact here "
                "(nothing occludes the light).", size=(96, 96)),
     AtlasChart("lights_area_samples", "lights.json", {"area_samples": [1, 4, 16], "spp": [1, 4]},
-               {"area_samples": 32, "spp": 32},
+               {"area_samples": 32, "spp": 256, "tessellation_px": 0.05},
                "Sphere and tube area lights (scenes/lights.json, with a spot and an IES light): samples per "
                "light against samples per pixel.", size=(128, 80)),
 )
@@ -127,9 +128,9 @@ class AutoPoint:
 
 def auto_row(point: AutoPoint, rows: Sequence[Mapping[str, Any]], knobs: Sequence[str]) -> dict[str, Any]:
     """A table row for one budget: the error auto reached, whether it meets the budget, its time,
-    the fastest setting of the chart meeting the budget (none: no setting does) and auto's time
-    over that setting's."""
-    meeting = [r for r in rows if r["rel_rmse"] <= point.budget]
+    the fastest setting of the chart that meets the same error as auto (the issue's comparison;
+    none: no setting does) and auto's time over that setting's."""
+    meeting = [r for r in rows if r["rel_rmse"] <= point.rel_rmse]
     fastest = min(meeting, key=lambda r: r["ms_median"]) if meeting else None
     return {
         "budget": point.budget, "rel_rmse": point.rel_rmse, "met": point.rel_rmse <= point.budget,
@@ -142,7 +143,7 @@ def auto_row(point: AutoPoint, rows: Sequence[Mapping[str, Any]], knobs: Sequenc
 
 def auto_summary(table: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """How often auto met its budget, and how often its time was within AUTO_TARGETS["time_ratio"]
-    of the fastest setting meeting it (among the budgets some setting meets)."""
+    of the fastest setting meeting the same error (among the cases some setting meets it)."""
     met = sum(1 for r in table if r["met"])
     compared = [r for r in table if math.isfinite(r["ratio"])]
     fast = sum(1 for r in compared if r["ratio"] <= AUTO_TARGETS["time_ratio"])
@@ -257,7 +258,7 @@ def chart_section(result: Mapping[str, Any]) -> list[str]:
                      f" | {r['ms_median']:.1f} | {r['rel_rmse']:.3g} | {'*' if r['on_pareto'] else ''} |")
     if table:
         lines += ["", "`quality: auto`:", "",
-                  "| budget | rel. RMSE | met | ms | auto's choices | fastest setting meeting it | ms | ratio |",
+                  "| budget | rel. RMSE | met | ms | auto's choices | fastest setting as accurate | ms | ratio |",
                   "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for a in table:
             ratio = f"{a['ratio']:.2f}" if math.isfinite(a["ratio"]) else "–"
@@ -285,9 +286,10 @@ def write_page(out: Path, results: Sequence[Mapping[str, Any]], regimes: Sequenc
         s = auto_summary(table)
         lines += [f"`quality: auto`, budgets {', '.join(f'{b:g}' for b in BUDGETS)} on every chart marked with it: "
                   f"the budget was met in **{s['met']} of {s['cases']}** cases (target: "
-                  f"{AUTO_TARGETS['met_share']:.0%}); where some setting of the chart meets the budget "
-                  f"({s['compared']} cases), auto's time was within {AUTO_TARGETS['time_ratio']:g}x of the "
-                  f"fastest such setting in **{s['within_ratio']}**.", ""]
+                  f"{AUTO_TARGETS['met_share']:.0%}); where some setting of the chart is as accurate as auto "
+                  f"({s['compared']} cases), auto's time (its measuring passes included) was within "
+                  f"{AUTO_TARGETS['time_ratio']:g}x of the fastest such setting in **{s['within_ratio']}** (target: all).",
+                  ""]
     lines += ["## Speed against accuracy", ""]
     for r in results:
         lines += chart_section(r)

@@ -61,16 +61,18 @@ def test_near_field_chart_measures_the_sampled_light_against_the_closed_form(qui
     assert min(sampled) > 0.5  # 1 and 4 points on a light 0.05 away
 
 
-def test_auto_row_compares_with_the_fastest_setting_meeting_the_budget():
+def test_auto_row_compares_with_the_fastest_setting_as_accurate_as_auto():
     rows = [{"spp": 1, "ms_median": 10.0, "rel_rmse": 0.2}, {"spp": 4, "ms_median": 30.0, "rel_rmse": 0.05},
             {"spp": 16, "ms_median": 100.0, "rel_rmse": 0.02}, {"spp": 8, "ms_median": 120.0, "rel_rmse": 0.03}]
     row = atlas.auto_row(atlas.AutoPoint(0.03, 45.0, 0.025, ["spp 16"]), rows, ["spp"])
     assert row["met"] and row["fastest"] == "spp=16" and row["ratio"] == pytest.approx(0.45)
     missed = atlas.auto_row(atlas.AutoPoint(0.01, 200.0, 0.012), rows, ["spp"])
     assert not missed["met"] and missed["fastest"] is None and math.isnan(missed["ratio"])
+    # Within a loose budget but more accurate than it needs: compared with what is as accurate.
     loose = atlas.auto_row(atlas.AutoPoint(0.1, 60.0, 0.04), rows, ["spp"])
-    assert loose["fastest"] == "spp=4" and loose["ratio"] == pytest.approx(2.0)
-    assert atlas.auto_summary([row, missed, loose]) == {"cases": 3, "met": 2, "compared": 2, "within_ratio": 1}
+    assert loose["fastest"] == "spp=16" and loose["ratio"] == pytest.approx(0.6)
+    slow = atlas.auto_row(atlas.AutoPoint(0.1, 200.0, 0.04), rows, ["spp"])
+    assert atlas.auto_summary([row, missed, loose, slow]) == {"cases": 4, "met": 3, "compared": 3, "within_ratio": 2}
 
 
 def test_with_auto_sets_the_render_keys_on_a_copy():
