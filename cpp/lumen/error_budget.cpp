@@ -180,9 +180,33 @@ float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float
   return px;
 }
 
+// Whether all of a mesh's vertices lie in one plane (to a millionth of its size).
+static bool planar(const Mesh& m) {
+  if (m.positions.empty()) return true;
+  vec3 lo = m.positions[0], hi = lo;
+  for (const vec3& p : m.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const float size = glm::length(hi - lo);
+  for (const uvec3& t : m.triangles) {
+    const vec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+    const float len = glm::length(n);
+    if (!(len > 1e-12f * size * size)) continue;
+    const vec3 u = n / len;
+    for (const vec3& p : m.positions)
+      if (std::fabs(glm::dot(p - m.positions[t.x], u)) > 1e-6f * size) return false;
+    return true;
+  }
+  return true;  // every triangle degenerate
+}
+
 bool anything_can_occlude(const Scene& scene) {
-  // A convex surface shadows none of itself that N·L > 0 does not already darken.
-  return !(scene.objects.size() == 1 && !scene.objects[0].mesh);
+  // A convex surface shadows none of itself that N·L > 0 does not already darken, and a plane
+  // none at all. A lone area light's own surface is passed through by its rays.
+  std::vector<const Object*> surfaces;
+  for (const Object& o : scene.objects)
+    if (o.emitter_light < 0 || scene.lights.size() > 1) surfaces.push_back(&o);
+  if (surfaces.empty()) return false;
+  if (surfaces.size() > 1) return true;
+  return surfaces[0]->mesh && !planar(*surfaces[0]->mesh);
 }
 
 }  // namespace lumen

@@ -17,7 +17,7 @@
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
 //   pixels       samples per pixel from the aliasing measured at a quarter of the resolution;
 //   spheres      tessellation_px from the share of the image along their outlines;
-//   shadows      no BVH and no shadow ray when nothing can occlude: a single convex object.
+//   shadows      no BVH and no shadow ray when nothing can occlude: a lone sphere or plane.
 // The budget is shared in quadrature (renderer.cpp): Fresnel 0.4ε, pixels 0.55ε, area lights
 // 0.55ε, spheres 0.45ε.
 #pragma once
@@ -68,7 +68,8 @@ int choose_spp(const std::vector<float>& one, const std::vector<float>& four, co
 // in [0.02, 0.5] (0.5 is the fixed rule's). Without a sphere in view: the scene's own, no choice.
 float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float budget, std::string& choice);
 
-// Whether any surface of the scene can shadow another (false: one convex object).
+// Whether any surface of the scene can shadow another: false when its surfaces are one sphere
+// or one planar mesh (and, with a single light, that light's own surface).
 bool anything_can_occlude(const Scene& scene);
 
 }  // namespace lumen

@@ -73,6 +73,14 @@ struct PilotPass {
   std::vector<double> mean_square;  // per light
 };
 
+// Under the budget: whether area light l is sampled adaptively (error_budget.h). Not when it asks
+// for the closed form, nor when it is polygonal and unshadowed (the closed form is then exact).
+static bool samples_adaptively(const Light& l, const RenderSettings& rs, bool occluders) {
+  const auto* a = std::get_if<AreaLight>(&l.model);
+  if (!a || a->method == AreaLight::Method::exact) return false;
+  return !(a->is_planar() && (!occluders || !l.casts_shadows || !rs.shadows));
+}
+
 // render(); with `recorded`, each worker appends the shadow rays it traces to its own list.
 static Image render_frame(const Scene& scene, RenderStats* stats_out, const ProgressFn& progress,
                           std::vector<std::vector<ShadowRay>>* recorded, std::vector<std::string> choices,
@@ -109,13 +117,15 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   shading.geometry = &geometry;
   shading.raster = &raster;
   bool any_shadows = false, any_batched = false;
+  const bool occluders = !budget || anything_can_occlude(scene);
   for (const Light& l : scene.lights) {
     const size_t index = shading.lights.size();
     shading.lights.push_back(to_view(l, xf.view_from_world));
     shading.pilot_light.emplace_back();
     if (auto* a = std::get_if<AreaLight>(&shading.lights.back().model)) {
       if (rs.area_samples > 0) a->samples = rs.area_samples;
-      if (budget && a->method != AreaLight::Method::exact) {
+      if (budget && a->method == AreaLight::Method::sampled) a->method = AreaLight::Method::automatic;  // gives way
+      if (budget && samples_adaptively(l, rs, occluders)) {
         std::string choice;
         int emitter = -1;
         for (size_t o = 0; o < scene.objects.size(); ++o)
@@ -143,9 +153,9 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     }
     shading.object_shading.push_back(mode);
   }
-  if (budget && any_shadows && rs.shadows && !anything_can_occlude(scene)) {
+  if (budget && any_shadows && rs.shadows && !occluders) {
     any_shadows = false;
-    choices.push_back("shadows: no BVH, no shadow rays (one convex object: nothing can occlude)");
+    choices.push_back("shadows: no BVH, no shadow rays (one sphere or plane: nothing can occlude)");
   }
   if (pilot_pass) {
     shading.pilot_pass = pilot_pass->measuring;
@@ -344,8 +354,8 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   chosen.render.target_error = 0.55f * budget;  // the area lights' share (shading.cpp)
   PilotPass pilot;
   bool adaptive = false;
-  for (const Light& l : scene.lights)
-    if (const auto* a = std::get_if<AreaLight>(&l.model)) adaptive = adaptive || a->method != AreaLight::Method::exact;
+  const bool occluders = anything_can_occlude(scene);
+  for (const Light& l : scene.lights) adaptive = adaptive || samples_adaptively(l, chosen.render, occluders);
   if (adaptive) {
     pilot.measuring = true;
     render_frame(quarter_of(chosen, 1), nullptr, {}, nullptr, {}, &pilot);

@@ -131,3 +131,16 @@ def test_the_binary_reports_the_choices(tmp_path):
                         "--report"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "lumen: chose lights[0]: adaptive" in p.stderr
+
+
+def test_a_plane_under_a_polygonal_light_takes_the_closed_form():
+    from lumen_cpp.failure_regimes import near_field_floor
+
+    # The near field, where 16 points err by ~80% (test_failure_regimes.py): nothing can occlude a
+    # lone plane, so the budget takes Lambert's closed form, even over "method": "sampled".
+    exact = lumen_cpp.render(lumen_cpp.load_scene(near_field_floor(0.05, 16, "exact", 32)))
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(near_field_floor(0.05, 16, "sampled", 32), 0.01)),
+                                   report=True)
+    assert report["shadow_rays"] == 0
+    assert any(c.startswith("shadows: no BVH") for c in report["choices"])
+    assert relative_rmse(img, exact) < 1e-6
