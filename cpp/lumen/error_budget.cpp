@@ -158,11 +158,20 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
   return sum > 0.0 ? std::sqrt(diff / sum) : 0.0;
 }
 
+// e₁ from r₁₄ for a convergence rate β.
+static double one_sample_error(double r14, double beta) { return 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
+
+bool one_sample_enough(const std::vector<float>& one, const std::vector<float>& four, float budget) {
+  return one_sample_error(relative_rmse(one, four), 0.5) <= double(budget);
+}
+
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
                float budget, std::string& choice) {
-  const double r14 = relative_rmse(one, four), r416 = relative_rmse(four, sixteen);
-  const double beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
-  const double e1 = 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
+  const double r14 = relative_rmse(one, four);
+  const double r416 = sixteen.empty() ? 0.0 : relative_rmse(four, sixteen);
+  double beta = 0.5;
+  if (!sixteen.empty()) beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
+  const double e1 = one_sample_error(r14, beta);
   const int spp = int(std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0));
   choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured at a quarter of the "
                   "resolution)", spp, e1, beta);

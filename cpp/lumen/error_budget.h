@@ -59,6 +59,9 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁. At 4x the
 // resolution e₁ falls, by ½ if only edges alias (their pixels' share falls 4x); measured on
 // scenes/ between 0.22 and 0.65: 0.6 is taken. spp = ⌈(0.6·e₁ / budget)^(1/β)⌉ in [1, 256].
+// Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest: enough when that
+// already gives 1 (one_sample_enough()), which saves the costliest of the three renders.
+bool one_sample_enough(const std::vector<float>& one, const std::vector<float>& four, float budget);
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
                float budget, std::string& choice);
 

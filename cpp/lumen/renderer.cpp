@@ -346,9 +346,11 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   {
     const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
     const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
-    const Image sixteen = render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {});
+    const float share = 0.55f * budget;
+    const Image sixteen = one_sample_enough(one.pixels, four.pixels, share)
+                              ? Image{} : render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {});
     std::string choice;
-    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, 0.55f * budget, choice);
+    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, share, choice);
     choices.push_back("render.spp: " + choice);
   }
   chosen.render.target_error = 0.55f * budget;  // the area lights' share (shading.cpp)
