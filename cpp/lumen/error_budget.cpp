@@ -21,13 +21,13 @@ float schlick_largest_error(const FresnelTerm& f) {
   if (f.metal || f.dispersive || (f.kind != Kind::dielectric && f.kind != Kind::conductor)) return 0.0f;
   const Kind schlick = f.kind == Kind::dielectric ? Kind::dielectric_schlick : Kind::conductor_schlick;
   float worst = 0.0f;
-  constexpr int kSteps = 1024;  // the error peaks near grazing (~84°): a fine grid in cos θ
+  constexpr int kSteps = 1024;  // a fine grid in cos θ
   for (int ch = 0; ch < 3; ++ch)
     for (int i = 0; i <= kSteps; ++i) {
       const float c = float(i) / float(kSteps);
       const float exact = FresnelTerm::eval(f.kind, c, f.ior[ch], f.eta[ch], f.k[ch]);
       const float approx = FresnelTerm::eval(schlick, c, f.ior[ch], f.eta[ch], f.k[ch]);
-      worst = std::max(worst, std::fabs(approx - exact));
+      worst = std::max(worst, std::fabs(approx - exact) / std::max(exact, 1e-6f));
     }
   return worst;
 }
@@ -43,7 +43,7 @@ void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choice
       f.kind = f.kind == FresnelTerm::Kind::dielectric ? FresnelTerm::Kind::dielectric_schlick
                                                        : FresnelTerm::Kind::conductor_schlick;
     choices.push_back("materials[" + std::to_string(i) + "]: " + (schlick ? "Schlick's" : "exact") +
-                      format(" Fresnel (Schlick's largest error %.4f)", err));
+                      format(" Fresnel (Schlick's largest relative error %.4f)", err));
   }
 }
 

@@ -1,8 +1,9 @@
 // The error budget, render "quality": "auto": each material, light and object takes the cheapest
 // method that keeps the image within render.target_error ε (the relative RMSE against the
 // converged image of the same scene), and says what it took (RenderStats::choices).
-//   materials    Schlick's Fresnel where its largest error over every angle of incidence, at the
-//                material's index (or its conductor's η + ik), is within ε; else the exact form.
+//   materials    Schlick's Fresnel where its largest relative error over every angle of
+//                incidence, at the material's index (or its conductor's η + ik), is within its
+//                share of ε; else the exact form.
 //   area lights  adaptive shadow sampling: a 4-point pilot at each shading sample, kept where its
 //                relative standard error is within ε (and then, for a polygonal light seen whole,
 //                Lambert's closed form for the diffuse part); elsewhere, in penumbrae and in the
@@ -30,8 +31,9 @@
 
 namespace lumen {
 
-// Schlick's largest |F_schlick − F_exact| over cos θ ∈ [0, 1], over the channels (0 when the
-// material has no Fresnel term or has Schlick's already; measured data: not replaced).
+// Schlick's largest relative error |F_schlick − F_exact| / F_exact over cos θ ∈ [0, 1], over the
+// channels (0 when the material has no Fresnel term or has Schlick's already; measured data: not
+// replaced). The relative error bounds that of the specular term it scales.
 float schlick_largest_error(const FresnelTerm& f);
 
 // Replaces the exact Fresnel terms that Schlick's approximates within the budget.

@@ -20,11 +20,13 @@ FresnelTerm dielectric(float ior) {
 
 }  // namespace
 
-// The largest |Schlick - exact| over the angles, measured in test_fresnel.cpp on a 100001-point
-// grid (η = 1.5: 0.0357 at 85°; η = 3: 0.1250): the budget's 1025-point grid finds the same peak.
-TEST(ErrorBudget, SchlickLargestErrorMatchesTheFineGrid) {
-  EXPECT_NEAR(schlick_largest_error(dielectric(1.5f)), 0.0357f, 0.0005f);
-  EXPECT_NEAR(schlick_largest_error(dielectric(3.0f)), 0.1250f, 0.001f);
+// The largest relative error |Schlick − exact| / exact over the angles (the absolute one is
+// measured in test_fresnel.cpp: 0.0357 at η = 1.5): 0.2324 at η = 1.5, 0.1400 at η = 2, 0.2474 at
+// η = 3, from the same formulas evaluated in double (numpy) on the same 1025-point grid.
+TEST(ErrorBudget, SchlickLargestRelativeError) {
+  EXPECT_NEAR(schlick_largest_error(dielectric(1.5f)), 0.2324f, 0.001f);
+  EXPECT_NEAR(schlick_largest_error(dielectric(2.0f)), 0.1400f, 0.001f);
+  EXPECT_NEAR(schlick_largest_error(dielectric(3.0f)), 0.2474f, 0.001f);
   // Schlick's own terms, and no Fresnel at all, have nothing to replace.
   FresnelTerm s = dielectric(1.5f);
   s.kind = FresnelTerm::Kind::dielectric_schlick;
@@ -33,16 +35,16 @@ TEST(ErrorBudget, SchlickLargestErrorMatchesTheFineGrid) {
 }
 
 TEST(ErrorBudget, FresnelIsSchlicksOnlyWithinTheBudget) {
-  for (float budget : {0.01f, 0.05f, 0.2f}) {
+  for (float budget : {0.1f, 0.2f, 0.3f}) {
     Scene scene;
     scene.materials.resize(2);
-    scene.materials[0].fresnel = dielectric(1.5f);  // Schlick's error 0.036
-    scene.materials[1].fresnel = dielectric(3.0f);  // 0.125
+    scene.materials[0].fresnel = dielectric(2.0f);  // Schlick's relative error 0.140
+    scene.materials[1].fresnel = dielectric(1.5f);  // 0.232
     std::vector<std::string> choices;
     choose_fresnel(scene, budget, choices);
     ASSERT_EQ(choices.size(), 2u);
-    EXPECT_EQ(scene.materials[0].fresnel.kind == FresnelTerm::Kind::dielectric_schlick, budget >= 0.036f) << budget;
-    EXPECT_EQ(scene.materials[1].fresnel.kind == FresnelTerm::Kind::dielectric_schlick, budget >= 0.125f) << budget;
+    EXPECT_EQ(scene.materials[0].fresnel.kind == FresnelTerm::Kind::dielectric_schlick, budget >= 0.14f) << budget;
+    EXPECT_EQ(scene.materials[1].fresnel.kind == FresnelTerm::Kind::dielectric_schlick, budget >= 0.233f) << budget;
   }
 }
 

@@ -108,21 +108,9 @@ def attenuation(d, coeffs=None):
 # ----------------------------------------------------------------------------- geometry and scenes
 def uv_sphere(segments):
     """Unit UV sphere, pole on +y: (rings+1) x (segments+1) vertices, exact normals = positions."""
-    rings = segments // 2
-    th = np.pi * np.arange(rings + 1) / rings
-    ph = 2 * np.pi * np.arange(segments + 1) / segments
-    T, P = np.meshgrid(th, ph, indexing="ij")
-    V = np.stack([np.sin(T) * np.cos(P), np.cos(T), -np.sin(T) * np.sin(P)], -1).reshape(-1, 3)
-    F, row = [], segments + 1
-    for i in range(rings):
-        for j in range(segments):
-            a = i * row + j
-            b, c, d = a + row, a + row + 1, a + 1
-            if i > 0:
-                F.append((a, b, d))
-            if i < rings - 1:
-                F.append((d, b, c))
-    return V, np.array(F, dtype=np.int64)
+    from lumen_cpp.failure_regimes import uv_sphere_mesh
+
+    return uv_sphere_mesh(segments)
 
 
 def floor_transform(half_size):

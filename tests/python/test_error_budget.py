@@ -68,18 +68,18 @@ def test_a_tighter_budget_gives_a_smaller_error(cornell_area_reference):
 
 
 def test_fresnel_is_schlicks_only_where_its_error_is_within_the_budget():
-    glass = {"model": "microfacet", "distribution": "ggx", "roughness": 0.3, "ior": 1.5, "kd": [0.2] * 3}
+    glass = {"model": "microfacet", "distribution": "ggx", "roughness": 0.3, "ior": 2.0, "kd": [0.2] * 3}
     doc = {"camera": {"eye": [0, 0, 3], "target": [0, 0, 0], "fov_deg": 40},
            "materials": {"glass": glass},
            "objects": [{"type": "sphere", "radius": 1, "material": "glass"}],
            "lights": [{"type": "point", "position": [2, 2, 3], "intensity": [10, 10, 10]}]}
     chose = {}
-    for target in (0.01, 0.1):  # Fresnel's share is 0.4·ε; Schlick's largest error at η = 1.5 is 0.036
+    for target in (0.1, 0.5):  # Fresnel's share is 0.4·ε; Schlick's largest relative error at η = 2 is 0.14
         report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True, width=32,
                                   height=32)[1]
         chose[target] = next(c for c in report["choices"] if c.startswith("materials[0]"))
-    assert "exact Fresnel" in chose[0.01] and "Schlick's Fresnel" in chose[0.1], chose
-    assert "0.03" in chose[0.1]  # the measured largest error is reported
+    assert "exact Fresnel" in chose[0.1] and "Schlick's Fresnel" in chose[0.5], chose
+    assert "0.14" in chose[0.5]  # the measured largest error is reported
 
 
 def test_a_lone_sphere_needs_no_shadow_rays():
