@@ -45,10 +45,10 @@ fi
 pip=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 "${pip[@]}" "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24"
 # The test tools: pytest, tqdm (render(progress=True)), OpenEXR (reads the .exr files back),
-# trimesh (from_trimesh), Dask (render_many on a local cluster) and mypy (the stub and the types,
+# trimesh (from_trimesh), Dask (render_many on a local cluster), matplotlib (chart, atlas) and mypy (the stub and the types,
 # tests/python/test_typing.py, about 10 s).
 [ "$with_tests" = 1 ] && "${pip[@]}" "pytest>=7" "tqdm>=4.62" "OpenEXR>=3.3" "trimesh>=4" "dask[distributed]>=2024.1" \
-  "mypy>=2.4"
+  "mypy>=2.4" "matplotlib>=3.7"
 [ "$with_peer" = 1 ] && "${pip[@]}" moderngl glcontext
 
 # No build isolation and a fixed build folder: a second run only recompiles what changed.

@@ -1,6 +1,7 @@
 """matplotlib for the plotting commands: an optional dependency, loaded headless (Agg)."""
 from __future__ import annotations
 
+import importlib
 from types import ModuleType
 
 
@@ -12,6 +13,4 @@ def pyplot(command: str) -> ModuleType:
         raise RuntimeError(f"{command} needs matplotlib, which is not installed: pip install matplotlib "
                            "(or pip install 'lumen_cpp[charts]')") from None
     matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
+    return importlib.import_module("matplotlib.pyplot")

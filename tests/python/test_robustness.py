@@ -60,8 +60,16 @@ LONG_RENDER = textwrap.dedent(f"""
 """)
 
 
+def default_sigint():
+    """In the child: Ctrl-C as a terminal gives it. (A job started in the background of a
+    non-interactive shell, as CI may run the tests, inherits SIGINT ignored; Python then installs no
+    KeyboardInterrupt handler.)"""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_interrupts_a_python_render_within_a_second():
-    p = subprocess.Popen([sys.executable, "-c", LONG_RENDER], stdout=subprocess.PIPE, text=True)
+    p = subprocess.Popen([sys.executable, "-c", LONG_RENDER], stdout=subprocess.PIPE, text=True,
+                         preexec_fn=default_sigint)
     try:
         assert p.stdout.readline().strip() == "ready"
         time.sleep(1.5)  # inside the render by now
@@ -80,7 +88,8 @@ def test_ctrl_c_interrupts_a_python_render_within_a_second():
 def test_ctrl_c_stops_the_binary_and_writes_nothing(tmp_path):
     out = tmp_path / "never.png"
     p = subprocess.Popen([LUMEN, os.path.join(SCENES, "cornell_area.json"), "-o", str(out), "--width", "1024",
-                          "--height", "1024", "--spp", "64"], stderr=subprocess.PIPE, text=True)
+                          "--height", "1024", "--spp", "64"], stderr=subprocess.PIPE, text=True,
+                         preexec_fn=default_sigint)
     time.sleep(1.5)
     sent = time.monotonic()
     p.send_signal(signal.SIGINT)

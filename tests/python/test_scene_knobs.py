@@ -65,6 +65,7 @@ def test_default_references_of_scene_knobs():
 
 
 def test_a_knob_that_changes_nothing_or_a_bad_value_exits_1(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
     from lumen_cpp.__main__ import main
 
     out = tmp_path / "c.png"
