@@ -33,7 +33,6 @@ import numpy as np
 
 from . import chart, failure_regimes, scene_knobs
 
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
 BUDGETS = (0.1, 0.03, 0.01, 0.003)
 QUICK_SKIPS = ("lights_area_samples",)  # too slow for --quick even at 32 x 32
 AUTO_TARGETS = {"met_share": 0.9, "time_ratio": 1.5}  # the issue's targets for quality: auto
@@ -157,8 +156,10 @@ def auto_summary(table: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 class Atlas:
     """Renders the charts, sharing each scene's reference images and auto renders between them."""
 
-    def __init__(self, out: Path, quick: bool, repeats: int, threads: int | None, log: Callable[[str], Any]):
+    def __init__(self, out: Path, quick: bool, repeats: int, threads: int | None, log: Callable[[str], Any],
+                 scenes: Path = Path("scenes")):
         self.out, self.quick, self.repeats, self.threads, self.log = out, quick, repeats, threads, log
+        self.scenes = scenes.resolve()
         self.references: dict[str, tuple[np.ndarray, float]] = {}
         self.autos: dict[str, list[AutoPoint]] = {}
         self.auto = auto_available()
@@ -173,8 +174,8 @@ class Atlas:
 
     def document(self, c: AtlasChart) -> tuple[dict, str]:
         if callable(c.scene):
-            return c.scene(), str(SCENES)
-        return json.loads((SCENES / c.scene).read_text(encoding="utf-8")), str(SCENES)
+            return c.scene(), str(self.scenes)
+        return json.loads((self.scenes / c.scene).read_text(encoding="utf-8")), str(self.scenes)
 
     def scene_key(self, c: AtlasChart) -> str:
         return c.scene if isinstance(c.scene, str) else c.name
@@ -318,7 +319,7 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     start = time.monotonic()
     say = (lambda line: print(f"lumen: atlas: {line}", file=sys.stderr, flush=True))
-    atlas = Atlas(out, args.quick, args.repeats if not args.quick else 1, args.threads, say)
+    atlas = Atlas(out, args.quick, args.repeats if not args.quick else 1, args.threads, say, Path(args.scenes))
     if not atlas.auto:
         say("quality: auto is not in this build: no auto points")
     charts = [c for c in CHARTS if not (args.quick and c.name in QUICK_SKIPS)]
@@ -338,6 +339,7 @@ def add_parser(sub) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("-o", "--output", default="docs/atlas", help="the folder to write (default docs/atlas)")
     p.add_argument("--quick", action="store_true", help="tiny renders, fewer values: seconds, for tests")
+    p.add_argument("--scenes", default="scenes", help="the folder of the scenes charted (default: scenes)")
     p.add_argument("--repeats", type=int, default=2, help="renders per setting, median kept (default 2)")
     p.add_argument("--threads", type=int, help="render threads (default: the scenes'; 0: all cores)")
     p.set_defaults(run=run)

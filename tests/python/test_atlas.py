@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,7 +20,8 @@ from lumen_cpp.__main__ import main  # noqa: E402
 @pytest.fixture(scope="module")
 def quick_atlas(tmp_path_factory):
     out = tmp_path_factory.mktemp("atlas")
-    assert main(["atlas", "-o", str(out), "--quick"]) == 0
+    scenes = Path(__file__).resolve().parents[2] / "scenes"
+    assert main(["atlas", "-o", str(out), "--quick", "--scenes", str(scenes)]) == 0
     return out
 
 
