@@ -133,11 +133,12 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   vis.position.resize(n);
   vis.sample_x.resize(n);
   vis.sample_y.resize(n);
+  const bool centred = spp <= 1;  // one sample: the pixel's centre (sample_offset's own rule)
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int s = 0; s < spp; ++s) {
         const size_t k = (size_t(y) * w + x) * spp + s;
-        const ivec2 o = sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        const ivec2 o = centred ? ivec2(kSubpixelScale / 2) : sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
         vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
         vis.sample_x[k] = double(vis.position[k].x);
         vis.sample_y[k] = double(vis.position[k].y);
