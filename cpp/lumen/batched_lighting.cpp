@@ -1,6 +1,7 @@
 #include "batched_lighting.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 namespace lumen {
@@ -23,14 +24,20 @@ bool batchable(const ViewLight& light) {
   return std::holds_alternative<PointLight>(light.model) || std::holds_alternative<DirectionalLight>(light.model);
 }
 
+// The float arrays that describe the samples (what push() fills), and those light_batch() and
+// the caller fill per light.
+std::array<std::vector<float>*, 25> SampleBatch::surface_floats() {
+  return {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
+          &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z};
+}
+
 void SampleBatch::reset(size_t capacity) {
   count_ = 0;
   if (sample.size() >= capacity) return;
   for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
-  for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-                  &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b, &E_r,
-                  &E_g, &E_b, &NoL, &lobe})
+  for (auto* v : surface_floats()) v->resize(capacity);
+  for (auto* v : {&Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b, &E_r, &E_g, &E_b, &NoL, &lobe})
     v->resize(capacity);
   base.resize(capacity);
   power.resize(capacity);
@@ -62,9 +69,7 @@ void SampleBatch::keep_only(const uint32_t* keep) {
   for (size_t i = 0; i < count_; ++i) {
     if (!keep[i]) continue;
     for (auto* v : {&sample, &triangle, &material}) (*v)[out] = (*v)[i];
-    for (auto* v : {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-                    &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z})
-      (*v)[out] = (*v)[i];
+    for (auto* v : surface_floats()) (*v)[out] = (*v)[i];
     integer_n[out] = integer_n[i];
     ++out;
   }

@@ -5,6 +5,7 @@
 // the bit (tests/cpp/test_batched_lighting.cpp), but laid out as structure-of-arrays loops that
 // the compiler turns into SIMD (8 or 16 samples per instruction with AVX2 or AVX-512).
 #pragma once
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -50,6 +51,7 @@ struct SampleBatch {
 
  private:
   friend void light_batch(SampleBatch& b, const ViewLight& light);
+  std::array<std::vector<float>*, 25> surface_floats();
   size_t count_ = 0;
   std::vector<float> E_r, E_g, E_b, NoL, lobe;
   std::vector<double> base, power;

@@ -66,6 +66,12 @@ static double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+static FrameTransforms frame_transforms(const Scene& scene) {
+  const RenderSettings& rs = scene.render;
+  return {view_from_world(scene.camera), clip_from_view(scene.camera, rs.width, rs.height),
+          focal_length_px(scene.camera, rs.width, rs.height)};
+}
+
 // Under quality "auto", a pilot pass (a quarter of the resolution, only the adaptive lights'
 // pilots) measures each light's mean square over the frame for the frame proper.
 struct PilotPass {
@@ -96,8 +102,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
 
   // Vertex stage.
   auto t0 = Clock::now();
-  FrameTransforms xf{view_from_world(scene.camera), clip_from_view(scene.camera, rs.width, rs.height),
-                     focal_length_px(scene.camera, rs.width, rs.height)};
+  const FrameTransforms xf = frame_transforms(scene);
   std::vector<FrameObject> objects = frame_objects(scene, xf, cache->tessellation);
   ViewGeometry& geometry = cache->geometry;
   run_vertex_stage(objects, xf, threads, geometry);
@@ -146,7 +151,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   }
   for (size_t o = 0; o < scene.objects.size(); ++o) {
     ShadingMode mode = scene.objects[o].shading.value_or(rs.shading);
-    if (budget) {
+    if (budget && scene.objects[o].emitter_light < 0) {  // (a light's own surface is not lit)
       std::string choice;
       mode = choose_shading(scene, geometry, o, xf.focal_px, any_batched, rs.target_error, choice);
       choices.push_back(scene.objects[o].where + ": " + choice);
@@ -187,6 +192,8 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       stats.bvh_built = true;
     }
     shading.tracer = cache->tracer.get();
+    for (const ViewLight& light : shading.lights)
+      shading.batch_shadows = shading.batch_shadows || (light.casts_shadows && batchable(light));
   }
   stats.ms_bvh = ms_since(t0);
 
@@ -336,10 +343,8 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   std::vector<std::string> choices;
   choose_fresnel(chosen, 0.4f * budget, choices);
   {
-    const FrameTransforms xf{view_from_world(scene.camera), clip_from_view(scene.camera, scene.render.width, scene.render.height),
-                             focal_length_px(scene.camera, scene.render.width, scene.render.height)};
     std::string choice;
-    chosen.render.tessellation_px = choose_tessellation_px(chosen, xf, 0.45f * budget, choice);
+    chosen.render.tessellation_px = choose_tessellation_px(chosen, frame_transforms(scene), 0.45f * budget, choice);
     if (!choice.empty()) choices.push_back("render.tessellation_px: " + choice);
   }
   // Samples per pixel, from the aliasing that a quarter-resolution frame shows at 1, 4 and 16.

@@ -344,9 +344,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
   size_t& count = sc.surface_count;
   count = 0;
-  bool batch_shadows = false;
-  for (const ViewLight& light : f.lights) batch_shadows = batch_shadows || (f.tracer && light.casts_shadows && batchable(light));
-  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, batch_shadows);
+  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows);
   sc.radiance.assign(max_samples, rgb(0.0f));
   for (size_t si = 0; si < count; ++si) {
     const SurfaceSample& s = sc.surfaces[si];

@@ -40,6 +40,7 @@ struct FrameShading {
   std::vector<std::optional<BatchModel>> material_batch;  // per material: its batch, if any
   std::vector<float> material_exponent;                   // per material: specular_exponent()
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
+  bool batch_shadows = false;  // a tracer, and a batchable light casting shadows
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
   // Per light, under quality "auto": the pilot that adaptive sampling starts with (error_budget.h),
   // and the frame's mean of the pilots' squared luminance, measured by a pilot pass (0: unknown).
