@@ -51,7 +51,6 @@ struct FaceData {
   vec3 ng;  // unit geometric normal, if the triangle's view-space area is not 0
   bool has_normal, two_sided, flat, textured;
   bool batched;   // shaded at the sample with a model of batched_lighting.h
-  int32_t simd = -1;  // its FaceRecord, if its samples take the SIMD path
 };
 
 static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
@@ -72,7 +71,6 @@ static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
   face.flat = f.object_shading[face.object] == ShadingMode::flat;
   face.batched = f.object_shading[face.object] == ShadingMode::phong && f.material_batch[face.material].has_value();
   face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
-  face.simd = -1;
 }
 
 // The face's record for the SIMD path.
