@@ -32,19 +32,22 @@ float schlick_largest_error(const FresnelTerm& f) {
   return worst;
 }
 
-void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices) {
+float choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices) {
+  float taken = 0.0f;
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     FresnelTerm& f = scene.materials[i].fresnel;
     if (f.kind != FresnelTerm::Kind::dielectric && f.kind != FresnelTerm::Kind::conductor) continue;
     if (f.metal || f.dispersive) continue;
     const float err = schlick_largest_error(f);
     const bool schlick = err <= budget;
+    if (schlick) taken = std::max(taken, err);
     if (schlick)
       f.kind = f.kind == FresnelTerm::Kind::dielectric ? FresnelTerm::Kind::dielectric_schlick
                                                        : FresnelTerm::Kind::conductor_schlick;
     choices.push_back("materials[" + std::to_string(i) + "]: " + (schlick ? "Schlick's" : "exact") +
                       format(" Fresnel (Schlick's largest relative error %.4f)", err));
   }
+  return taken;
 }
 
 // Ericson, Real-Time Collision Detection (2005), 5.1.5: the point of triangle abc nearest to p,
@@ -70,10 +73,22 @@ static vec3 closest_point_on_triangle(vec3 p, vec3 a, vec3 b, vec3 c) {
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
+// Points a pixel needs: 0.17/ε · clamp(√(Ω/0.1), ½, 4).
+static double points_per_pixel(float omega, float budget) {
+  return 0.17 / double(budget) * std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
+}
+
+// (A plan is adaptive when a pixel's samples would take more than 2 points each.)
+static double points_per_sample(float omega, int spp, float budget) {
+  return std::ceil(points_per_pixel(omega, budget) / double(std::max(1, spp)));
+}
+
+bool may_sample_adaptively(int spp, float budget) {
+  return points_per_sample(4.0f * glm::pi<float>(), spp, budget) > 2.0;
+}
+
 int adaptive_sample_count(float omega, int spp, float budget) {
-  const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
-  const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
-  return int(std::clamp(std::ceil(n), 8.0, 1024.0));
+  return int(std::clamp(std::ceil(points_per_pixel(omega, budget) / double(std::max(1, spp))), 8.0, 1024.0));
 }
 
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
@@ -101,6 +116,14 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
   const float d = std::max(nearest - reach, 1e-3f * reach);
   const float omega = std::isfinite(d) ? std::min(2.0f * glm::pi<float>(), area / (d * d)) : 0.0f;
   AreaLightPlan plan;
+  const double per_sample = points_per_sample(omega, spp, budget);
+  if (per_sample <= 2.0) {
+    // The pixel's samples take enough points between them: fewer than a pilot would.
+    plan.samples = int(per_sample);
+    choice = format("%.0f point(s) a sample, %.0f a pixel (solid angle %.3g sr", per_sample, per_sample * spp, omega) +
+             format(" from the nearest surface, %.3g away)", d);
+    return plan;
+  }
   plan.adaptive = true;
   plan.samples = adaptive_sample_count(omega, spp, budget);
   choice = format("adaptive: %.0f points first, %.0f where the tile's error needs them (solid angle %.3g sr", plan.pilot,
@@ -161,8 +184,13 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-bool one_sample_enough(const std::vector<float>& one, const std::vector<float>& four, float budget) {
-  return one_sample_error(relative_rmse(one, four), 0.5) <= double(budget);
+static double spp_for(double e1, double beta, float budget) {
+  return std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0);
+}
+
+bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget) {
+  const double r14 = relative_rmse(one, four);
+  return spp_for(one_sample_error(r14, 0.5), 0.5, budget) > spp_for(one_sample_error(r14, 1.0), 1.0, budget) + 1.0;
 }
 
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
@@ -172,21 +200,51 @@ int choose_spp(const std::vector<float>& one, const std::vector<float>& four, co
   double beta = 0.5;
   if (!sixteen.empty()) beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
   const double e1 = one_sample_error(r14, beta);
-  const int spp = int(std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0));
+  const int spp = int(spp_for(e1, beta, budget));
   choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured at a quarter of the "
                   "resolution)", spp, e1, beta);
   return spp;
 }
 
-float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float budget, std::string& choice) {
-  double outline = 0.0;  // pixels along the spheres' outlines
+static rgb emitted_radiance(const Scene& scene, const Object& o) {
+  if (o.emitter_light < 0) return rgb(0.0f);
+  const auto* a = std::get_if<AreaLight>(&scene.lights[size_t(o.emitter_light)].model);
+  return a ? a->radiance : rgb(0.0f);
+}
+
+bool has_sphere(const Scene& scene, bool emitting) {
   for (const Object& o : scene.objects)
-    if (!o.mesh) outline += 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
-  const double share = std::min(1.0, outline / (double(scene.render.width) * double(scene.render.height)));
-  if (!(share > 0.0)) return scene.render.tessellation_px;  // no sphere in view: nothing to choose
-  const float px = float(std::clamp(double(budget) / (0.6 * std::sqrt(share)), 0.02, 0.5));
-  choice = format("%.3g px (the spheres' outlines cover %.3g of the image)", px, share);
-  return px;
+    if (!o.mesh && (!emitting || glm::length(emitted_radiance(scene, o)) > 0.0f)) return true;
+  return false;
+}
+
+void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
+                         std::vector<std::string>& choices) {
+  // Each sphere's outline ℓ [px] and contrast c.
+  std::vector<double> outline(scene.objects.size(), 0.0), contrast(scene.objects.size(), 1.0);
+  double weighted = 0.0;  // Σ ℓ·c^(2/3)
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
+    if (o.mesh) continue;
+    outline[i] = 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
+    const rgb le = emitted_radiance(scene, o);
+    const double le2 = double(glm::dot(le, le)) / 3.0;
+    if (le2 > 0.0 && image_mean_square > 0.0) contrast[i] = std::max(1.0, std::sqrt(le2 / image_mean_square));
+    weighted += outline[i] * std::cbrt(contrast[i] * contrast[i]);
+  }
+  const double pixels = double(scene.render.width) * double(scene.render.height);
+  if (!(weighted > 0.0)) return;  // no sphere in view: nothing to choose
+  const double scale = double(budget) / (0.6 * std::sqrt(std::min(weighted / pixels, 1e12)));
+  scene.render.tessellation_px = float(std::clamp(scale, 0.02, 0.5));
+  choices.push_back(format("render.tessellation_px: %.3g px (the spheres' outlines cover %.3g of the image)",
+                           scene.render.tessellation_px, std::min(1.0, weighted / pixels)));
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    if (!(contrast[i] > 1.0) || !(outline[i] > 0.0)) continue;
+    Object& o = scene.objects[i];
+    o.tessellation_px = float(std::clamp(scale / std::cbrt(contrast[i] * contrast[i]), 0.01, 0.5));
+    choices.push_back(o.where + format(": tessellation_px %.3g px (an emitting sphere, %.3g times the image's "
+                                       "RMS level)", *o.tessellation_px, contrast[i]));
+  }
 }
 
 // Whether all of a mesh's vertices lie in one plane (to a millionth of its size).

@@ -17,10 +17,12 @@
 //                the material's exponent n (the interpolation error of a quadratic), and cheaper:
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
 //   pixels       samples per pixel from the aliasing measured at a quarter of the resolution;
-//   spheres      tessellation_px from the share of the image along their outlines;
+//   spheres      tessellation_px from the share of the image along their outlines and their
+//                contrast (an emitting sphere its own);
 //   shadows      no BVH and no shadow ray when nothing can occlude: a lone sphere or plane.
-// The budget is shared in quadrature (renderer.cpp): Fresnel 0.4ε, pixels 0.55ε, area lights
-// 0.55ε, spheres 0.45ε.
+// The budget is shared in quadrature (renderer.cpp): Schlick's Fresnel takes its largest error (at
+// most 0.4ε; none when every term stays exact), the rest goes to the methods the scene uses in the
+// ratios spheres 0.45, pixels 0.55, area lights 0.55.
 #pragma once
 #include <string>
 #include <vector>
@@ -36,11 +38,12 @@ namespace lumen {
 // replaced). The relative error bounds that of the specular term it scales.
 float schlick_largest_error(const FresnelTerm& f);
 
-// Replaces the exact Fresnel terms that Schlick's approximates within the budget.
-void choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices);
+// Replaces the exact Fresnel terms that Schlick's approximates within the budget; returns the
+// largest error so taken (0: every term stays exact, and the budget's share is free for the rest).
+float choose_fresnel(Scene& scene, float budget, std::vector<std::string>& choices);
 
 struct AreaLightPlan {
-  bool adaptive = false;
+  bool adaptive = false;  // false: `samples` points at every sample, no pilot
   int pilot = 4;    // points per shading sample first
   int samples = 0;  // points where the pilot is not enough
 };
@@ -48,6 +51,9 @@ struct AreaLightPlan {
 // object (excluded from the nearest surface), or -1.
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
                               std::string& choice);
+// Whether some area light's plan can be adaptive at these samples per pixel (if not, no pilot
+// pass is needed).
+bool may_sample_adaptively(int spp, float budget);
 // The sample count of that plan for a light of solid angle `omega` [sr] from its nearest surface.
 int adaptive_sample_count(float omega, int spp, float budget);
 
@@ -61,17 +67,26 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁. At 4x the
 // resolution e₁ falls, by ½ if only edges alias (their pixels' share falls 4x); measured on
 // scenes/ between 0.22 and 0.65: 0.6 is taken. spp = ⌈(0.6·e₁ / budget)^(1/β)⌉ in [1, 256].
-// Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest: enough when that
-// already gives 1 (one_sample_enough()), which saves the costliest of the three renders.
-bool one_sample_enough(const std::vector<float>& one, const std::vector<float>& four, float budget);
+// Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest: when that asks at
+// most one sample more than β = 1 would (sixteen_samples_needed() false), taking it costs less
+// than the 16-sample render, which costs a whole frame's samples at one a pixel.
+bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget);
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
                float budget, std::string& choice);
 
-// render.tessellation_px under the budget: a silhouette whose facets stray t pixels from the
-// true outline errs by ~0.6·t in the pixels along it (their covered share, at a contrast of 1),
-// a share f = Σ 2πρ / (W·H) of the image: relative RMSE ≈ 0.6·t·√f, so t = budget / (0.6·√f),
-// in [0.02, 0.5] (0.5 is the fixed rule's). Without a sphere in view: the scene's own, no choice.
-float choose_tessellation_px(const Scene& scene, const FrameTransforms& t, float budget, std::string& choice);
+// The spheres' tessellation under the budget b. A silhouette whose facets stray t pixels from the
+// true outline errs by ~0.6·t·c in the pixels along it, c the sphere's contrast against the
+// image's RMS level: 1 for a lit surface, √(mean Le²/mean L²) for an emitting sphere (lights.json's
+// is 27 times the image's level, and its outline all of the error). With ℓ = 2πρ pixels of outline
+// each, the relative RMSE is 0.6·√(Σ ℓ·c²·t² / (W·H)); a sphere's triangles grow as ρ/t, so the
+// fewest for the budget take t ∝ c^(-2/3):  t = b·c^(-2/3) / (0.6·√(Σ ℓ·c^(2/3) / (W·H))),
+// in [0.02, 0.5] (0.5 is the fixed rule's; emitters down to 0.01). Sets render.tessellation_px
+// (c = 1) and an emitting sphere's own; `image_mean_square`: mean L² over the frame's pixels and
+// channels, needed only with an emitting sphere in view.
+void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
+                         std::vector<std::string>& choices);
+// Whether the scene has a sphere (with `emitting`, one that is an area light's surface).
+bool has_sphere(const Scene& scene, bool emitting = false);
 
 // Whether any surface of the scene can shadow another: false when its surfaces are one sphere
 // or one planar mesh (and, with a single light, that light's own surface).

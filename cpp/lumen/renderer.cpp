@@ -138,13 +138,15 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
         const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, choice);
         choices.push_back("lights[" + std::to_string(index) + "]: " + choice);
         a->samples = plan.samples;
-        ViewLight pilot = shading.lights.back();
-        auto& pa = std::get<AreaLight>(pilot.model);
-        pa.samples = plan.pilot;
-        pa.prepare_pattern(rs.seed + index + 1 + 0x9e3779b9u);
-        shading.pilot_light.back() = std::move(pilot);
+        if (plan.adaptive) {
+          ViewLight pilot = shading.lights.back();
+          auto& pa = std::get<AreaLight>(pilot.model);
+          pa.samples = plan.pilot;
+          pa.prepare_pattern(rs.seed + index + 1 + 0x9e3779b9u);
+          shading.pilot_light.back() = std::move(pilot);
+        }
       }
-      a->prepare_pattern(rs.seed + shading.lights.size());
+      a->prepare_pattern(rs.seed + shading.lights.size(), rs.one_light_pattern ? 1 : AreaLight::kPatternSets);
     }
     any_shadows = any_shadows || l.casts_shadows;
     any_batched = any_batched || batchable(shading.lights.back());
@@ -307,16 +309,19 @@ static Scene quarter_of(const Scene& scene, int spp) {
 }
 
 // The same for measuring aliasing alone, without the noise of the area lights' point sets: a
-// polygonal light takes its closed form, unshadowed; the others become a point light at their
-// centre with their on-axis intensity Le·A, casting no shadow (their own surface would hide it).
-// (Soft shadows alias little; what is measured is the edges of surfaces, highlights, textures.)
+// polygonal light takes its closed form, unshadowed, and its specular lobe the same 4 points at
+// every sample; the others become a point light at their centre with their on-axis intensity
+// Le·A, casting no shadow (their own surface would hide it). (Soft shadows alias little; what is
+// measured is the edges of surfaces, highlights, textures.)
 static Scene aliasing_pass(const Scene& scene, int spp) {
   Scene q = quarter_of(scene, spp);
+  q.render.one_light_pattern = true;
   for (Light& l : q.lights) {
     auto* a = std::get_if<AreaLight>(&l.model);
     if (!a) continue;
     if (a->is_planar()) {
       a->method = AreaLight::Method::exact;
+      a->samples = std::min(a->samples, 4);
       l.casts_shadows = false;
       continue;
     }
@@ -332,37 +337,52 @@ static Scene aliasing_pass(const Scene& scene, int spp) {
   return q;
 }
 
+// mean L² over an image's pixels and channels.
+static double mean_square_of(const Image& image) {
+  double sum = 0.0;
+  for (float v : image.pixels) sum += double(v) * double(v);
+  return image.pixels.empty() ? 0.0 : sum / double(image.pixels.size());
+}
+
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
   if (!scene.render.automatic_quality) return render_frame(scene, stats, progress, nullptr, {});
-  // The budget's shares, adding up in quadrature to about ε: the Fresnel approximation 0.4ε, the
-  // pixels' samples 0.55ε, the area lights' samples 0.55ε, the spheres' facets 0.45ε.
   const float budget = scene.render.target_error;
   const auto t_start = Clock::now();
   share_render_cache(scene);  // the copies share the scene's buffers and BVH
   Scene chosen = scene;
   std::vector<std::string> choices;
-  choose_fresnel(chosen, 0.4f * budget, choices);
-  {
-    std::string choice;
-    chosen.render.tessellation_px = choose_tessellation_px(chosen, frame_transforms(scene), 0.45f * budget, choice);
-    if (!choice.empty()) choices.push_back("render.tessellation_px: " + choice);
+  // The budget is shared in quadrature: first what Schlick's Fresnel takes (at most 0.4ε, none
+  // when every term stays exact), then the rest among the methods the scene uses, in the ratios
+  // spheres' facets 0.45, pixels' samples 0.55, area lights' samples 0.55.
+  const float fresnel = choose_fresnel(chosen, 0.4f * budget, choices);
+  const bool occluders = anything_can_occlude(scene);
+  bool adaptive = false;
+  for (const Light& l : scene.lights) adaptive = adaptive || samples_adaptively(l, chosen.render, occluders);
+  const bool spheres = has_sphere(scene);
+  const float rest = std::sqrt(std::max(0.0f, budget * budget - fresnel * fresnel));
+  const float norm = std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) + (adaptive ? 0.55f * 0.55f : 0.0f));
+  const float share = rest / norm;
+  if (spheres) {
+    // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
+    double mean_square = 0.0;
+    if (has_sphere(chosen, true))
+      mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
+    choose_tessellation(chosen, frame_transforms(scene), 0.45f * share, mean_square, choices);
   }
   // Samples per pixel, from the aliasing that a quarter-resolution frame shows at 1, 4 and 16.
   {
     const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
     const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
-    const float share = 0.55f * budget;
-    const Image sixteen = one_sample_enough(one.pixels, four.pixels, share)
-                              ? Image{} : render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {});
+    const float pixels = 0.55f * share;
+    const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
+                              ? render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {}) : Image{};
     std::string choice;
-    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, share, choice);
+    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, pixels, choice);
     choices.push_back("render.spp: " + choice);
   }
-  chosen.render.target_error = 0.55f * budget;  // the area lights' share (shading.cpp)
+  chosen.render.target_error = 0.55f * share;  // the area lights' share (shading.cpp)
+  adaptive = adaptive && may_sample_adaptively(chosen.render.spp, chosen.render.target_error);
   PilotPass pilot;
-  bool adaptive = false;
-  const bool occluders = anything_can_occlude(scene);
-  for (const Light& l : scene.lights) adaptive = adaptive || samples_adaptively(l, chosen.render, occluders);
   if (adaptive) {
     pilot.measuring = true;
     render_frame(quarter_of(chosen, 1), nullptr, {}, nullptr, {}, &pilot);

@@ -44,6 +44,9 @@ struct RenderSettings {
   // image within target_error (relative RMSE against the converged image); error_budget.h.
   bool automatic_quality = false;
   float target_error = 0.01f;
+  // The budget's aliasing passes: every sample sees the same points of an area light (their
+  // noise would read as aliasing). Not a scene setting.
+  bool one_light_pattern = false;
 };
 
 // An analytic sphere, tessellated at render time from its size on screen (primitives.h).
@@ -61,6 +64,7 @@ struct Object {
   bool two_sided = true;             // false: the back side is shaded black (as Mitsuba)
   int emitter_light = -1;            // the area light this object is the surface of, or -1
   std::optional<ShadingMode> shading;  // this object's own shading mode, else render.shading
+  std::optional<float> tessellation_px;  // a sphere's own, set by the error budget, else render's
 };
 
 struct Scene {

@@ -248,7 +248,8 @@ static size_t trace_batch(const FrameShading& f, ShadingScratch& sc) {
 // pilot of a few points (f.pilot_light[l]) first; then the samples whose pilots vary most take
 // the light's own N points through `light_sample` (the fixed path), until the tile's expected
 // squared error, Σ of the pilots' squared standard errors (k/N of it where refined), is within
-// ε² · Σ (the light's mean)². Each tile within it, the image is too.
+// ε² · spp · Σ (the light's mean)²: a pixel averages its spp samples' independent errors, so the
+// image's squared error is the samples' mean one over spp. Each tile within it, the image is too.
 template <class Fixed>
 static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc, size_t l,
                                 Fixed&& light_sample, size_t& rays_traced) {
@@ -298,14 +299,14 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   // The tile's share of the frame's squared error: ε² times its samples' squared means, or, when
   // the pilot pass measured it, its sample count times the frame's mean square (so that bright
   // tiles leave room for dark ones, as the image's relative RMSE does).
-  const double budget = f.scene->render.target_error;
+  const double budget = f.scene->render.target_error, spp = double(f.scene->render.spp);
   const double frame = l < f.pilot_mean_square.size() ? f.pilot_mean_square[l] : 0.0;
   const double kept = double(pilot.sample_count()) / double(f.lights[l].sample_count());  // variance left
   double error = 0.0, allowed = 0.0;
   sc.pilot_order.resize(sc.pilots.size());
   for (size_t i = 0; i < sc.pilots.size(); ++i) {
     error += sc.pilots[i].variance_of_mean();
-    allowed += budget * budget * (frame > 0.0 ? frame : sc.pilots[i].mean() * sc.pilots[i].mean());
+    allowed += budget * budget * spp * (frame > 0.0 ? frame : sc.pilots[i].mean() * sc.pilots[i].mean());
     sc.pilot_order[i] = uint32_t(i);
   }
   std::sort(sc.pilot_order.begin(), sc.pilot_order.end(), [&](uint32_t a, uint32_t b) {

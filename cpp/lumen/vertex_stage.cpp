@@ -43,7 +43,7 @@ std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
     if (o.mesh) continue;
-    segments[i] = sphere_segments(sphere_outline_px(o, t), scene.render.tessellation_px);
+    segments[i] = sphere_segments(sphere_outline_px(o, t), o.tessellation_px.value_or(scene.render.tessellation_px));
     total += double(segments[i]) * segments[i];
   }
   const double shrink = total > kSphereTriangleBudget ? std::sqrt(kSphereTriangleBudget / total) : 1.0;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lumen/error_budget.h"
+#include "lumen/camera.h"
 #include "lumen/materials/fresnel.h"
 
 using namespace lumen;
@@ -70,4 +71,80 @@ TEST(ErrorBudget, OnlyALoneConvexObjectNeedsNoShadowRays) {
   EXPECT_FALSE(anything_can_occlude(scene));
   scene.objects.resize(2);
   EXPECT_TRUE(anything_can_occlude(scene));
+}
+
+namespace {
+
+// An "image" whose relative RMSE against `ref` is `e` (a constant offset of e·RMS(ref)).
+std::vector<float> offset_by(const std::vector<float>& ref, double e) {
+  double ms = 0.0;
+  for (float v : ref) ms += double(v) * v;
+  const float d = float(e * std::sqrt(ms / double(ref.size())));
+  std::vector<float> out(ref);
+  for (float& v : out) v += d;
+  return out;
+}
+
+}  // namespace
+
+TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
+  const std::vector<float> sixteen(300, 1.0f);
+  // r₄₁₆ = 4^(-β)·r₁₄ with β = ¾: e₁ = 0.6·r₁₄/√(1 + 4^(-1.5)), spp = ⌈(e₁/ε)^(4/3)⌉.
+  const double r14 = 0.2, beta = 0.75;
+  const std::vector<float> four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
+  const std::vector<float> one = offset_by(four, r14);
+  std::string choice;
+  const double e1 = 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
+  for (float budget : {0.1f, 0.01f, 0.003f}) {
+    const int expected = int(std::min(256.0, std::ceil(std::pow(e1 / budget, 1.0 / beta))));
+    EXPECT_NEAR(choose_spp(one, four, sixteen, budget, choice), expected, 1) << budget;
+  }
+  // Without the 16-sample render β is ½, the slowest: never fewer samples than with it.
+  for (float budget : {0.1f, 0.03f, 0.01f})
+    EXPECT_GE(choose_spp(one, four, {}, budget, choice), choose_spp(one, four, sixteen, budget, choice)) << budget;
+}
+
+TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {
+  const std::vector<float> four(300, 1.0f);
+  const std::vector<float> one = offset_by(four, 0.05);  // e₁ = 0.0268 (β = ½) .. 0.0291 (β = 1)
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f));  // 1 sample either way
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.02f));  // 2 (β = ½) against 2
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.005f));  // 29 against 6
+}
+
+TEST(ErrorBudget, AnAreaLightIsAdaptiveOnlyWhereAPixelsSamplesTakeTooFewPointsBetweenThem) {
+  // 0.17/ε·4 points a pixel at most: adaptive where that is over 2 a sample.
+  EXPECT_TRUE(may_sample_adaptively(1, 0.1f));     // 6.8 points
+  EXPECT_FALSE(may_sample_adaptively(4, 0.1f));    // 1.7 a sample
+  EXPECT_TRUE(may_sample_adaptively(4, 0.03f));    // 5.7 a sample
+  EXPECT_FALSE(may_sample_adaptively(64, 0.01f));  // 1.06 a sample
+}
+
+TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
+  Scene scene;
+  scene.render.width = scene.render.height = 200;
+  scene.camera.eye = vec3(0.0f, 0.0f, 10.0f);
+  scene.camera.target = vec3(0.0f);
+  scene.objects.resize(2);  // two spheres of radius 1 side by side
+  scene.objects[0].sphere.center = vec3(-2.0f, 0.0f, 0.0f);
+  scene.objects[1].sphere.center = vec3(2.0f, 0.0f, 0.0f);
+  const FrameTransforms t{view_from_world(scene.camera), clip_from_view(scene.camera, 200, 200),
+                          focal_length_px(scene.camera, 200, 200)};
+  std::vector<std::string> choices;
+  Scene lit = scene;
+  choose_tessellation(lit, t, 0.01f, 0.0, choices);
+  EXPECT_FALSE(lit.objects[0].tessellation_px || lit.objects[1].tessellation_px);
+  // The same with sphere 1 an area light 8 times the image's RMS level: c^(-2/3) = ¼ of the
+  // facets' distance for it, and the lit one's grows to keep the sum: Σ ℓ·c^(2/3) = ℓ·(1 + 4).
+  AreaLight a;
+  a.shape = AreaLight::Shape::sphere;
+  a.radiance = rgb(8.0f);
+  scene.lights.push_back(Light{LightModel{a}, true});
+  scene.objects[1].emitter_light = 0;
+  choose_tessellation(scene, t, 0.01f, 1.0, choices);
+  ASSERT_TRUE(scene.objects[1].tessellation_px.has_value());
+  EXPECT_FALSE(scene.objects[0].tessellation_px.has_value());
+  EXPECT_NEAR(*scene.objects[1].tessellation_px / scene.render.tessellation_px, 0.25f, 1e-4f);
+  EXPECT_NEAR(lit.render.tessellation_px / scene.render.tessellation_px, std::sqrt(5.0f / 2.0f), 1e-3f);
+  EXPECT_TRUE(has_sphere(scene, true) && !has_sphere(lit, true) && has_sphere(lit));
 }

@@ -53,9 +53,51 @@ def test_auto_meets_its_budget_and_reports_its_choices(cornell_area_reference, t
     assert np.isfinite(img).all()
     err = relative_rmse(img, cornell_area_reference)
     assert err <= target, (err, report["choices"])
-    assert any(c.startswith("lights[0]: adaptive: 4 points first, ") for c in report["choices"])
+    # The light seen in the image needs many pixel samples; between them they take enough points.
+    assert any(c.startswith("lights[0]: ") and " point(s) a sample, " in c for c in report["choices"])
     assert chosen(report, "render.spp") >= 1
     assert 0 < report["ms_budget"] < report["ms_total"]  # the measuring passes, counted in the total
+
+
+def soft_shadow_floor() -> dict:
+    """A floor under a 1 x 1 light 1 above it, a box on it casting a soft shadow; the camera sees
+    the floor only: little aliasing, so one sample a pixel or a few, and the light's points are
+    what the budget pays for."""
+    from lumen_cpp.failure_regimes import near_field_floor
+
+    doc = near_field_floor(1.0, 16, "sampled", 48)
+    doc["objects"].append({"type": "box", "material": "floor", "transform": {"scale": 0.15, "translate": [0.2, 0.15, 0]}})
+    return doc
+
+
+@pytest.mark.parametrize("target", [0.1, 0.03, 0.01])
+def test_adaptive_shadow_sampling_meets_the_budget_where_the_pixels_need_few_samples(target):
+    doc = soft_shadow_floor()
+    reference = np.asarray(lumen_cpp.render(doc, spp=64, area_samples=1024, seed=1))
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True)
+    assert relative_rmse(img, reference) <= target, report["choices"]
+    assert chosen(report, "render.spp") <= 8
+    assert any(c.startswith("lights[0]: adaptive: 4 points first, ") for c in report["choices"]), report["choices"]
+
+
+def test_a_bright_emitting_sphere_takes_finer_facets_than_the_lit_ones():
+    # lights.json's sphere light is 18x the image's RMS level: its outline was all of the
+    # tessellation's error, which a contrast of 1 underestimated 18-fold.
+    doc = {"camera": {"eye": [0, 1.5, 5], "target": [0, 0.5, 0], "fov_deg": 40},
+           "materials": {"m": {"model": "lambert", "kd": [0.5, 0.5, 0.5]}},
+           "objects": [{"type": "rectangle", "material": "m", "transform": {"scale": 3, "rotate_deg": [-90, 0, 0]}},
+                       {"type": "sphere", "center": [-0.6, 0.4, 0], "radius": 0.4, "material": "m"}],
+           "lights": [{"type": "area", "shape": "sphere", "radiance": [40, 40, 40], "samples": 16,
+                       "transform": {"scale": 0.12, "translate": [0.6, 0.9, 0]}}]}
+    size = {"width": 96, "height": 64}
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.03)), report=True, **size)
+    lit = chosen(report, "render.tessellation_px")
+    emitter = next(c for c in report["choices"] if ": tessellation_px " in c and "an emitting sphere" in c)
+    assert float(emitter.split("tessellation_px ")[1].split()[0]) < lit / 3, report["choices"]
+    fine = copy.deepcopy(doc)
+    fine["render"] = {"tessellation_px": 0.01}
+    reference = np.asarray(lumen_cpp.render(fine, spp=256, area_samples=64, seed=1, **size))
+    assert relative_rmse(img, reference) <= 0.03, report["choices"]
 
 
 def test_a_tighter_budget_gives_a_smaller_error(cornell_area_reference):
@@ -130,7 +172,7 @@ def test_the_binary_reports_the_choices(tmp_path):
     p = subprocess.run([LUMEN, str(path), "-o", str(tmp_path / "out.png"), "--width", "48", "--height", "48",
                         "--report"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    assert "lumen: chose lights[0]: adaptive" in p.stderr
+    assert "lumen: chose lights[0]: " in p.stderr and "lumen: chose render.spp: " in p.stderr
 
 
 def test_a_plane_under_a_polygonal_light_takes_the_closed_form():

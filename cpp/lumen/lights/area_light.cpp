@@ -48,19 +48,21 @@ static vec2 concentric_disk(vec2 u) {
   return r * vec2(std::cos(phi), std::sin(phi));
 }
 
-void AreaLight::prepare_pattern(uint64_t seed) {
+void AreaLight::prepare_pattern(uint64_t seed, int sets) {
   pattern.clear();
+  pattern_sets = 0;
   if (samples > 1024) return;  // that many sets of that many points would not pay for themselves
-  pattern.resize(size_t(kPatternSets) * size_t(samples));
-  for (int set = 0; set < kPatternSets; ++set) {
+  pattern_sets = std::max(1, sets);
+  pattern.resize(size_t(pattern_sets) * size_t(samples));
+  for (int set = 0; set < pattern_sets; ++set) {
     uint32_t p = pattern_hash(samples, set, 0x5eed, seed);
     for (int k = 0; k < samples; ++k) pattern[size_t(set) * size_t(samples) + size_t(k)] = stratified_sample(k, samples, p);
   }
 }
 
 AreaLight::Point AreaLight::sample(int k, uint32_t hash) const {
-  vec2 u = pattern.size() == size_t(kPatternSets) * size_t(samples)
-               ? pattern[size_t(hash % kPatternSets) * size_t(samples) + size_t(k)]
+  vec2 u = pattern_sets > 0 && pattern.size() == size_t(pattern_sets) * size_t(samples)
+               ? pattern[size_t(hash % uint32_t(pattern_sets)) * size_t(samples) + size_t(k)]
                : stratified_sample(k, samples, hash);
   vec3 p, n;
   const float two_pi = glm::two_pi<float>();

@@ -38,7 +38,8 @@ struct AreaLight {
   float det = 1.0f;          // |det| of that 3x3 part
 
   static constexpr int kPatternSets = 1024;  // fewer sets correlate the errors of many pixels
-  std::vector<vec2> pattern;  // the frame's sets of points in [0,1)², kPatternSets x samples
+  std::vector<vec2> pattern;  // the frame's sets of points in [0,1)², pattern_sets x samples
+  int pattern_sets = 0;
 
   // Planar shapes: the outline (polygon() at kMaxIrradiancePolygon segments for a disk) and the
   // emitting side's normal in the sampling frame, kept by set_frame for the closed form.
@@ -46,9 +47,9 @@ struct AreaLight {
   vec3 emitter_normal{0.0f, 0.0f, 1.0f};
 
   void set_frame(const mat4& frame_from_world);
-  // Draws the frame's point sets for `samples` points (after any override of samples); for very
-  // many samples the points are computed on the fly instead.
-  void prepare_pattern(uint64_t seed);
+  // Draws the frame's `sets` point sets for `samples` points (after any override of samples); a
+  // sample takes one by its hash. For very many samples the points are computed on the fly.
+  void prepare_pattern(uint64_t seed, int sets = kPatternSets);
   // Area of the untransformed shape.
   float model_area() const;
   // Sample k of `samples`, for a shading sample's 32-bit hash: position, unit normal (emitting
