@@ -73,26 +73,14 @@ static vec3 closest_point_on_triangle(vec3 p, vec3 a, vec3 b, vec3 c) {
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-// Points a pixel needs: 0.17/ε · clamp(√(Ω/0.1), ½, 4).
-static double points_per_pixel(float omega, float budget) {
-  return 0.17 / double(budget) * std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
-}
-
-// (A plan is adaptive when a pixel's samples would take more than 2 points each.)
-static double points_per_sample(float omega, int spp, float budget) {
-  return std::ceil(points_per_pixel(omega, budget) / double(std::max(1, spp)));
-}
-
-bool may_sample_adaptively(int spp, float budget) {
-  return points_per_sample(4.0f * glm::pi<float>(), spp, budget) > 2.0;
-}
-
 int adaptive_sample_count(float omega, int spp, float budget) {
-  return int(std::clamp(std::ceil(points_per_pixel(omega, budget) / double(std::max(1, spp))), 8.0, 1024.0));
+  const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
+  const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
+  return int(std::clamp(std::ceil(n), 8.0, 1024.0));
 }
 
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
-                              std::string& choice) {
+                              const PilotStats& measured, std::string& choice) {
   // The light's centre, reach and area in view space.
   const vec3 centre(light.frame_from_light * vec4(0.0f, 0.0f, 0.0f, 1.0f));
   const mat3 m(light.frame_from_light);
@@ -116,13 +104,16 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
   const float d = std::max(nearest - reach, 1e-3f * reach);
   const float omega = std::isfinite(d) ? std::min(2.0f * glm::pi<float>(), area / (d * d)) : 0.0f;
   AreaLightPlan plan;
-  const double per_sample = points_per_sample(omega, spp, budget);
-  if (per_sample <= 2.0) {
-    // The pixel's samples take enough points between them: fewer than a pilot would.
-    plan.samples = int(per_sample);
-    choice = format("%.0f point(s) a sample, %.0f a pixel (solid angle %.3g sr", per_sample, per_sample * spp, omega) +
-             format(" from the nearest surface, %.3g away)", d);
-    return plan;
+  if (measured.level > 0.0) {
+    // The points a pixel needs for the budget, spread over its samples: fewer than a pilot's?
+    const double pixel = measured.point_variance / (double(budget) * double(budget) * measured.level);
+    const double per_sample = std::max(1.0, std::ceil(pixel / double(std::max(1, spp))));
+    if (per_sample <= 2.0) {
+      plan.samples = int(per_sample);
+      choice = format("%.0f point(s) a sample, %.0f a pixel (the pilot pass: %.3g needed)", per_sample,
+                      per_sample * spp, pixel);
+      return plan;
+    }
   }
   plan.adaptive = true;
   plan.samples = adaptive_sample_count(omega, spp, budget);
@@ -182,7 +173,7 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
 }
 
 // e₁ from r₁₄ for a convergence rate β.
-static double one_sample_error(double r14, double beta) { return 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
+static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
 static double spp_for(double e1, double beta, float budget) {
   return std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0);
@@ -193,17 +184,55 @@ bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<flo
   return spp_for(one_sample_error(r14, 0.5), 0.5, budget) > spp_for(one_sample_error(r14, 1.0), 1.0, budget) + 1.0;
 }
 
+double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square) {
+  if (!(image_mean_square > 0.0)) return 0.0;
+  const double half_w = 0.5 * scene.render.width, half_h = 0.5 * scene.render.height;
+  double sum = 0.0;  // Σ ℓ·Le²
+  for (const Object& o : scene.objects) {
+    const rgb le = scene.materials[size_t(o.material)].emission;
+    const double le2 = double(glm::dot(le, le)) / 3.0;
+    if (!(le2 > 0.0)) continue;
+    double outline = 0.0;
+    if (!o.mesh) {
+      outline = 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
+    } else {
+      const mat4 view_from_model = t.view_from_world * o.world_from_model;
+      glm::dvec2 lo(half_w, half_h), hi(-half_w, -half_h);
+      bool behind = false, in_front = false;
+      for (const vec3& p : o.mesh->positions) {
+        const vec3 v = vec3(view_from_model * vec4(p, 1.0f));
+        if (!(v.z < 0.0f)) {
+          behind = true;
+          continue;
+        }
+        in_front = true;
+        const glm::dvec2 s = glm::dvec2(v.x, v.y) * (double(t.focal_px) / double(-v.z));
+        lo = glm::min(lo, s), hi = glm::max(hi, s);
+      }
+      if (!in_front) continue;
+      if (behind) lo = glm::dvec2(-half_w, -half_h), hi = glm::dvec2(half_w, half_h);  // (conservative)
+      lo = glm::max(lo, glm::dvec2(-half_w, -half_h)), hi = glm::min(hi, glm::dvec2(half_w, half_h));
+      if (hi.x > lo.x && hi.y > lo.y) outline = 2.0 * ((hi.x - lo.x) + (hi.y - lo.y));
+    }
+    sum += outline * le2;
+  }
+  const double pixels = double(scene.render.width) * double(scene.render.height);
+  return std::sqrt(sum / (12.0 * pixels * image_mean_square));
+}
+
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
-               float budget, std::string& choice) {
+               float budget, std::string& choice, double emitter_error) {
   const double r14 = relative_rmse(one, four);
   const double r416 = sixteen.empty() ? 0.0 : relative_rmse(four, sixteen);
   double beta = 0.5;
   if (!sixteen.empty()) beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
   const double e1 = one_sample_error(r14, beta);
-  const int spp = int(spp_for(e1, beta, budget));
-  choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured at a quarter of the "
-                  "resolution)", spp, e1, beta);
-  return spp;
+  const int measured = int(spp_for(e1, beta, budget));
+  const int emitters = emitter_error > 0.0 ? int(spp_for(emitter_error, 0.75, budget)) : 1;
+  choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured on a quarter of the "
+                  "image's area", std::max(measured, emitters), e1, beta) +
+           (emitters > measured ? format("; the emitters' outlines err by %.3g, as spp^-0.75)", emitter_error) : ")");
+  return std::max(measured, emitters);
 }
 
 static rgb emitted_radiance(const Scene& scene, const Object& o) {

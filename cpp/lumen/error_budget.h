@@ -16,7 +16,7 @@
 //                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
 //                the material's exponent n (the interpolation error of a quadratic), and cheaper:
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
-//   pixels       samples per pixel from the aliasing measured at a quarter of the resolution;
+//   pixels       samples per pixel from the aliasing measured on a quarter of the frame's area;
 //   spheres      tessellation_px from the share of the image along their outlines and their
 //                contrast (an emitting sphere its own);
 //   shadows      no BVH and no shadow ray when nothing can occlude: a lone sphere or plane.
@@ -47,13 +47,18 @@ struct AreaLightPlan {
   int pilot = 4;    // points per shading sample first
   int samples = 0;  // points where the pilot is not enough
 };
+// What the pilot pass measured of a light over the frame: the variance of one point's
+// contribution (luminance), and the level its error is measured against: the image's mean square
+// shared among the k sampled lights, M/k, or its own mean square if larger (0: not measured).
+struct PilotStats {
+  double level = 0.0, point_variance = 0.0;
+};
 // The plan of area light `light` (view space) for a frame of `g`; `emitter`: the light's own
-// object (excluded from the nearest surface), or -1.
+// object (excluded from the nearest surface), or -1. Where the pilot pass shows that a pixel's
+// spp samples with one or two points each are within the budget (V / (spp·n) ≤ ε²·level), each
+// takes n points and no pilot; else the adaptive plan.
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
-                              std::string& choice);
-// Whether some area light's plan can be adaptive at these samples per pixel (if not, no pilot
-// pass is needed).
-bool may_sample_adaptively(int spp, float budget);
+                              const PilotStats& measured, std::string& choice);
 // The sample count of that plan for a light of solid angle `omega` [sr] from its nearest surface.
 int adaptive_sample_count(float omega, int spp, float budget);
 
@@ -62,22 +67,30 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
                            float budget, std::string& choice);
 
 // Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and
-// 16 samples. With the error e(s) = e₁·s^(-β) of s stratified samples (β = 1/2 for noise-like
-// detail, 3/4 for edges, up to 1), the relative RMSEs between them are r₁₄ = e₁·√(1 + 4^(-2β))
-// and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁. At 4x the
-// resolution e₁ falls, by ½ if only edges alias (their pixels' share falls 4x); measured on
-// scenes/ between 0.22 and 0.65: 0.6 is taken. spp = ⌈(0.6·e₁ / budget)^(1/β)⌉ in [1, 256].
+// 16 samples, each pixel's spread over its central half per axis (the pixels of a half-resolution
+// image, on a quarter of the frame's area). With the error e(s) = e₁·s^(-β) of s stratified
+// samples (β = 1/2 for noise-like detail, 3/4 for edges, up to 1), the relative RMSEs between
+// them are r₁₄ = e₁·√(1 + 4^(-2β)) and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to
+// [½, 1], and e₁, taken for the frame's (at edges its pixels' is up to √2 less; on scenes/ 0.5
+// to 1.06 times). spp = ⌈(e₁ / budget)^(1/β)⌉ in [1, 256].
 // Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest: when that asks at
 // most one sample more than β = 1 would (sixteen_samples_needed() false), taking it costs less
 // than the 16-sample render, which costs a whole frame's samples at one a pixel.
+// The one-sample aliasing of the emitting surfaces' outlines, which a quarter of the area can miss
+// when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
+// by c − [c > ½], 1/12 in mean square, times the contrast Le² (mean over the channels) over the
+// image's mean square L̄²; the relative RMSE is √(Σ ℓ·Le² / (12·W·H·L̄²)), ℓ the outline's pixels
+// (2πρ for a sphere, the perimeter of the projected bounding box otherwise). It falls as
+// spp^(-3/4) (Mitchell 1996, edges under stratified samples).
+double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square);
 bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget);
 int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
-               float budget, std::string& choice);
+               float budget, std::string& choice, double emitter_error = 0.0);
 
 // The spheres' tessellation under the budget b. A silhouette whose facets stray t pixels from the
 // true outline errs by ~0.6·t·c in the pixels along it, c the sphere's contrast against the
 // image's RMS level: 1 for a lit surface, √(mean Le²/mean L²) for an emitting sphere (lights.json's
-// is 27 times the image's level, and its outline all of the error). With ℓ = 2πρ pixels of outline
+// is 18 times the image's level, and its outline all of the error). With ℓ = 2πρ pixels of outline
 // each, the relative RMSE is 0.6·√(Σ ℓ·c²·t² / (W·H)); a sphere's triangles grow as ρ/t, so the
 // fewest for the budget take t ∝ c^(-2/3):  t = b·c^(-2/3) / (0.6·√(Σ ℓ·c^(2/3) / (W·H))),
 // in [0.02, 0.5] (0.5 is the fixed rule's; emitters down to 0.01). Sets render.tessellation_px

@@ -38,6 +38,7 @@ struct Material {
   // Image textures in place of kd and ks (texture.h), looked up at each sample's UV.
   std::shared_ptr<const Texture> kd_texture, ks_texture;
   bool textured() const { return kd_texture || ks_texture; }
+  bool has_specular() const { return ks_texture || ks != rgb(0.0f); }  // (brdf()'s second term)
 
   Lobes lobes(const Directions& d) const {
     return std::visit([&](const auto& m) { return m.lobes(d); }, model);

@@ -122,7 +122,8 @@ dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {
   return e / (e.x + e.y + e.z);
 }
 
-void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis) {
+void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis,
+                    vec2 footprint) {
   const TileRange r = setup.tile(tile);
   const int w = r.x1 - r.x0, h = r.y1 - r.y0;
   vis.range = r;
@@ -134,11 +135,17 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   vis.sample_x.resize(n);
   vis.sample_y.resize(n);
   const bool centred = spp <= 1;  // one sample: the pixel's centre (sample_offset's own rule)
+  const bool whole = footprint == vec2(1.0f);
+  auto shrunk = [&](ivec2 o) {  // towards the centre
+    const vec2 d = (vec2(o) - vec2(kSubpixelScale / 2)) * footprint;
+    return ivec2(kSubpixelScale / 2) + ivec2(glm::round(d));
+  };
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int s = 0; s < spp; ++s) {
         const size_t k = (size_t(y) * w + x) * spp + s;
-        const ivec2 o = centred ? ivec2(kSubpixelScale / 2) : sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        ivec2 o = centred ? ivec2(kSubpixelScale / 2) : sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        if (!whole) o = shrunk(o);
         vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
         vis.sample_x[k] = double(vis.position[k].x);
         vis.sample_y[k] = double(vis.position[k].y);

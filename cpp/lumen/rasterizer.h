@@ -99,7 +99,10 @@ struct TileVisibility {
   int width() const { return range.x1 - range.x0; }
 };
 
-void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis);
+// `footprint`: the share of the pixel, per axis, its samples spread over about its centre (the
+// error budget's measuring passes: the pixels of a finer image, RenderSettings::sample_footprint).
+void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t seed, TileVisibility& vis,
+                    vec2 footprint = vec2(1.0f));
 
 // The edge function of a→b at p, (b.x-a.x)(p.y-a.y) - (b.y-a.y)(p.x-a.x): exact in 64 bits.
 inline int64_t edge_function(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {

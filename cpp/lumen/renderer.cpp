@@ -76,7 +76,8 @@ static FrameTransforms frame_transforms(const Scene& scene) {
 // pilots) measures each light's mean square over the frame for the frame proper.
 struct PilotPass {
   bool measuring = false;
-  std::vector<double> mean_square;  // per light
+  std::vector<double> mean_square, point_variance;  // per light: of its pilots' means, of one point
+  double image_level = 0.0;  // the image's mean square over the sampled lights' count
 };
 
 // Under the budget: whether area light l is sampled adaptively (error_budget.h). Not when it asks
@@ -135,7 +136,11 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
         int emitter = -1;
         for (size_t o = 0; o < scene.objects.size(); ++o)
           if (scene.objects[o].emitter_light == int(index)) emitter = int(o);
-        const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, choice);
+        PilotStats measured;
+        if (pilot_pass && !pilot_pass->measuring && index < pilot_pass->mean_square.size())
+          measured = {std::max(pilot_pass->mean_square[index], pilot_pass->image_level),
+                      pilot_pass->point_variance[index]};
+        const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, measured, choice);
         choices.push_back("lights[" + std::to_string(index) + "]: " + choice);
         a->samples = plan.samples;
         if (plan.adaptive) {
@@ -209,14 +214,15 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   std::atomic<size_t> next{0}, done{0}, rays{0};
   std::atomic<bool> stop{false};
   std::atomic<int64_t> raster_ns{0}, shade_ns{0}, shadow_ns{0};
-  std::vector<double> pilot_sums, pilot_counts;  // the pilot pass's, per light
+  std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light
   std::exception_ptr error;
   std::mutex mutex;
   std::condition_variable finished;
-  int running = threads;
-  cache->visibility.resize(size_t(threads));
-  if (recorded) recorded->assign(size_t(threads), {});
-  while (cache->scratch.size() < size_t(threads)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
+  const int workers = int(std::min(size_t(threads), std::max<size_t>(tiles, 1)));  // (none idle on small frames)
+  int running = workers;
+  if (cache->visibility.size() < size_t(workers)) cache->visibility.resize(size_t(workers));
+  if (recorded) recorded->assign(size_t(workers), {});
+  while (cache->scratch.size() < size_t(workers)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
   auto worker = [&](int index) {
     TileVisibility& vis = cache->visibility[size_t(index)];
     ShadingScratch& scratch = *cache->scratch[size_t(index)];
@@ -225,7 +231,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     try {
       for (size_t t; !stop && (t = next.fetch_add(1)) < tiles;) {
         auto a = Clock::now();
-        rasterize_tile(raster, t, rs.spp, rs.seed, vis);
+        rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
         auto b = Clock::now();
         rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
         auto c = Clock::now();
@@ -241,17 +247,20 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     shadow_ns += scratch.shadow_ns;
     if (pilot_pass && pilot_pass->measuring) {
       std::lock_guard<std::mutex> lock(mutex);
-      pilot_sums.resize(scene.lights.size(), 0.0), pilot_counts.resize(scene.lights.size(), 0.0);
-      for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l)
-        pilot_sums[l] += scratch.pilot_square_sum[l], pilot_counts[l] += scratch.pilot_count[l];
-      scratch.pilot_square_sum.clear(), scratch.pilot_count.clear();
+      pilot_sums.resize(scene.lights.size(), 0.0), pilot_variances.resize(scene.lights.size(), 0.0);
+      pilot_counts.resize(scene.lights.size(), 0.0);
+      for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l) {
+        pilot_sums[l] += scratch.pilot_square_sum[l], pilot_variances[l] += scratch.pilot_variance_sum[l];
+        pilot_counts[l] += scratch.pilot_count[l];
+      }
+      scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
     }
     std::lock_guard<std::mutex> lock(mutex);
     if (--running == 0) finished.notify_all();
   };
   if (progress && !progress(0.0)) throw RenderCancelled();  // asked before any tile starts
   std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
+  for (int i = 0; i < workers; ++i) pool.emplace_back(worker, i);
   bool cancelled = false;
   {
     std::unique_lock<std::mutex> lock(mutex);
@@ -283,8 +292,12 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   stats.ms_tiles = ms_since(t0);
   if (pilot_pass && pilot_pass->measuring) {
     pilot_pass->mean_square.assign(scene.lights.size(), 0.0);
+    pilot_pass->point_variance.assign(scene.lights.size(), 0.0);
     for (size_t l = 0; l < pilot_sums.size(); ++l)
-      if (pilot_counts[l] > 0.0) pilot_pass->mean_square[l] = pilot_sums[l] / pilot_counts[l];
+      if (pilot_counts[l] > 0.0) {
+        pilot_pass->mean_square[l] = pilot_sums[l] / pilot_counts[l];
+        pilot_pass->point_variance[l] = pilot_variances[l] / pilot_counts[l];
+      }
   }
   stats.thread_ms_raster = double(raster_ns) * 1e-6;
   stats.thread_ms_shade = double(shade_ns) * 1e-6;
@@ -308,7 +321,11 @@ static Scene quarter_of(const Scene& scene, int spp) {
   return q;
 }
 
-// The same for measuring aliasing alone, without the noise of the area lights' point sets: a
+// The same for measuring aliasing alone: a pixel's samples spread over its central half per axis,
+// as over a pixel of an image at half the resolution (the aliasing of the frame's own pixels,
+// up to √2 more at edges; a quarter-resolution pixel's was 0.2 to 0.65 times the frame's, and
+// the frame's pixels alone, a sixteenth of them, miss a small bright light's outline).
+// Without the noise of the area lights' point sets: a
 // polygonal light takes its closed form, unshadowed, and its specular lobe the same 4 points at
 // every sample; the others become a point light at their centre with their on-axis intensity
 // Le·A, casting no shadow (their own surface would hide it). (Soft shadows alias little; what is
@@ -316,6 +333,8 @@ static Scene quarter_of(const Scene& scene, int spp) {
 static Scene aliasing_pass(const Scene& scene, int spp) {
   Scene q = quarter_of(scene, spp);
   q.render.one_light_pattern = true;
+  q.render.sample_footprint = 2.0f * vec2(float(q.render.width) / float(scene.render.width),
+                                          float(q.render.height) / float(scene.render.height));
   for (Light& l : q.lights) {
     auto* a = std::get_if<AreaLight>(&l.model);
     if (!a) continue;
@@ -356,11 +375,13 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   // spheres' facets 0.45, pixels' samples 0.55, area lights' samples 0.55.
   const float fresnel = choose_fresnel(chosen, 0.4f * budget, choices);
   const bool occluders = anything_can_occlude(scene);
-  bool adaptive = false;
-  for (const Light& l : scene.lights) adaptive = adaptive || samples_adaptively(l, chosen.render, occluders);
+  int sampled = 0;  // lights sampled by the budget's plans (a pilot pass measures them first)
+  for (const Light& l : scene.lights) sampled += samples_adaptively(l, chosen.render, occluders) ? 1 : 0;
+  const bool sampled_lights = sampled > 0;
   const bool spheres = has_sphere(scene);
   const float rest = std::sqrt(std::max(0.0f, budget * budget - fresnel * fresnel));
-  const float norm = std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) + (adaptive ? 0.55f * 0.55f : 0.0f));
+  const float norm =
+      std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) + (sampled_lights ? 0.55f * 0.55f : 0.0f));
   const float share = rest / norm;
   if (spheres) {
     // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
@@ -370,26 +391,31 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     choose_tessellation(chosen, frame_transforms(scene), 0.45f * share, mean_square, choices);
   }
   // Samples per pixel, from the aliasing that a quarter-resolution frame shows at 1, 4 and 16.
+  double image_mean_square = 0.0;
   {
     const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
+    image_mean_square = mean_square_of(one);
     const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
     const float pixels = 0.55f * share;
     const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
                               ? render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {}) : Image{};
     std::string choice;
-    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, pixels, choice);
+    const double emitters = emitter_outline_error(chosen, frame_transforms(chosen), image_mean_square);
+    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, pixels, choice, emitters);
     choices.push_back("render.spp: " + choice);
   }
   chosen.render.target_error = 0.55f * share;  // the area lights' share (shading.cpp)
-  adaptive = adaptive && may_sample_adaptively(chosen.render.spp, chosen.render.target_error);
   PilotPass pilot;
-  if (adaptive) {
+  if (sampled_lights) {
+    Scene q = quarter_of(chosen, 1);
+    q.render.automatic_quality = true;  // (its lights take their pilots)
     pilot.measuring = true;
-    render_frame(quarter_of(chosen, 1), nullptr, {}, nullptr, {}, &pilot);
+    pilot.image_level = image_mean_square / double(sampled);
+    render_frame(q, nullptr, {}, nullptr, {}, &pilot);
     pilot.measuring = false;
   }
   const double ms_budget = ms_since(t_start);
-  Image image = render_frame(chosen, stats, progress, nullptr, std::move(choices), adaptive ? &pilot : nullptr);
+  Image image = render_frame(chosen, stats, progress, nullptr, std::move(choices), sampled_lights ? &pilot : nullptr);
   if (stats) {
     stats->ms_budget = ms_budget;
     stats->ms_total += ms_budget;

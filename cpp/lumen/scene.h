@@ -47,6 +47,9 @@ struct RenderSettings {
   // The budget's aliasing passes: every sample sees the same points of an area light (their
   // noise would read as aliasing). Not a scene setting.
   bool one_light_pattern = false;
+  // The same passes, at a quarter of the resolution: a pixel's samples spread over this share of
+  // it about its centre, per axis (renderer.cpp's aliasing_pass). Not a scene setting.
+  vec2 sample_footprint{1.0f};
 };
 
 // An analytic sphere, tessellated at render time from its size on screen (primitives.h).

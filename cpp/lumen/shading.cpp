@@ -292,8 +292,12 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   for (PilotSample& p : sc.pilots) p.whole = closed_form && p.seen == p.rays;
   if (f.pilot_pass) {
     sc.pilot_square_sum.resize(f.lights.size(), 0.0);
+    sc.pilot_variance_sum.resize(f.lights.size(), 0.0);
     sc.pilot_count.resize(f.lights.size(), 0.0);
-    for (const PilotSample& p : sc.pilots) sc.pilot_square_sum[l] += p.mean() * p.mean(), sc.pilot_count[l] += 1.0;
+    for (const PilotSample& p : sc.pilots) {
+      sc.pilot_square_sum[l] += p.mean() * p.mean(), sc.pilot_variance_sum[l] += p.point_variance();
+      sc.pilot_count[l] += 1.0;
+    }
     return;
   }
   // The tile's share of the frame's squared error: ε² times its samples' squared means, or, when
@@ -404,6 +408,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       Lobe lobe = Lobe::all;
       if (exact) {  // diffuse in closed form, unoccluded; the specular lobe still sampled
         add_radiance(sc, owner, exact_diffuse(f, s, l, mode));
+        if (!f.scene->materials[s.material].has_specular()) return;
         lobe = Lobe::specular;
       }
       for (int k = 0; k < samples; ++k) {

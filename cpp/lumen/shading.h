@@ -91,6 +91,11 @@ struct PilotSample {
     specular_y += y, specular_y2 += y * y;
   }
   double mean() const { return sum_y / std::max(points, 1); }
+  // The variance of one point's luminance (all of it, diffuse and specular).
+  double point_variance() const {
+    const double m = mean();
+    return points > 1 ? std::max(0.0, (sum_y2 - double(points) * m * m) / double(points - 1)) : 0.0;
+  }
   // The squared standard error of the estimate (of the specular lobe alone when the diffuse part
   // is exact), the points taken as independent: an upper bound for stratified ones.
   double variance_of_mean() const {
@@ -106,7 +111,7 @@ struct ShadingScratch {
   size_t surface_count = 0;  // this tile's, surfaces[0, surface_count)
   std::vector<PilotSample> pilots;
   std::vector<uint32_t> pilot_order;
-  std::vector<double> pilot_square_sum, pilot_count;  // per light, over a pilot pass's tiles
+  std::vector<double> pilot_square_sum, pilot_variance_sum, pilot_count;  // per light, over a pilot pass's tiles
   std::vector<ShadowRay> rays;
   ShadowRayBatch batch_rays;  // a batch's shadow rays
   std::vector<uint32_t> ray_owner;

@@ -36,6 +36,7 @@ from . import chart, failure_regimes, scene_knobs
 BUDGETS = (0.1, 0.03, 0.01, 0.003)
 QUICK_SKIPS = ("lights_area_samples",)  # too slow for --quick even at 32 x 32
 AUTO_TARGETS = {"met_share": 0.9, "time_ratio": 1.5}  # the issue's targets for quality: auto
+AUTO_SEED = 1  # auto's sample patterns, other than the references' (seed 0)
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,7 @@ CHARTS: tuple[AtlasChart, ...] = (
                "sampling needs its points closer together than the distance; the closed form is exact here "
                "(nothing occludes the light).", size=(96, 96)),
     AtlasChart("lights_area_samples", "lights.json", {"area_samples": [1, 4, 16], "spp": [1, 4]},
-               {"area_samples": 32, "spp": 256, "tessellation_px": 0.05},
+               {"area_samples": 32, "spp": 256, "tessellation_px": 0.01},
                "Sphere and tube area lights (scenes/lights.json, with a spot and an IES light): samples per "
                "light against samples per pixel.", size=(128, 80)),
 )
@@ -123,30 +124,45 @@ class AutoPoint:
     ms: float
     rel_rmse: float
     choices: list[str] = field(default_factory=list)
+    reference_error: float = math.nan  # the reference's own, measured where auto misses the budget
+
+
+def _fastest(rows: Sequence[Mapping[str, Any]], error: float) -> Mapping[str, Any] | None:
+    meeting = [r for r in rows if r["rel_rmse"] <= error]
+    return min(meeting, key=lambda r: r["ms_median"]) if meeting else None
 
 
 def auto_row(point: AutoPoint, rows: Sequence[Mapping[str, Any]], knobs: Sequence[str]) -> dict[str, Any]:
-    """A table row for one budget: the error auto reached, whether it meets the budget, its time,
-    the fastest setting of the chart that meets the same error as auto (the issue's comparison;
-    none: no setting does) and auto's time over that setting's."""
-    meeting = [r for r in rows if r["rel_rmse"] <= point.rel_rmse]
-    fastest = min(meeting, key=lambda r: r["ms_median"]) if meeting else None
+    """A table row for one budget: the error auto reached, whether it meets the budget (or, missing
+    it, whether the reference's own error is too large to tell: over half the budget), its time;
+    the fastest setting of the chart meeting the budget (the issue's comparison) and the fastest
+    as accurate as auto (none: no setting is), with auto's time over theirs."""
+    def compared(setting: Mapping[str, Any] | None, prefix: str) -> dict[str, Any]:
+        return {prefix: chart.format_settings({k: setting[k] for k in knobs}) if setting else None,
+                f"{prefix}_ms": setting["ms_median"] if setting else math.nan,
+                f"{prefix}_ratio": point.ms / setting["ms_median"] if setting else math.nan}
+
+    met = point.rel_rmse <= point.budget
     return {
-        "budget": point.budget, "rel_rmse": point.rel_rmse, "met": point.rel_rmse <= point.budget,
-        "ms": point.ms, "choices": "; ".join(point.choices),
-        "fastest": chart.format_settings({k: fastest[k] for k in knobs}) if fastest else None,
-        "fastest_ms": fastest["ms_median"] if fastest else math.nan,
-        "ratio": point.ms / fastest["ms_median"] if fastest else math.nan,
+        "budget": point.budget, "rel_rmse": point.rel_rmse, "met": met,
+        "judged": met or not point.reference_error > 0.5 * point.budget,
+        "reference_error": point.reference_error, "ms": point.ms, "choices": "; ".join(point.choices),
+        **compared(_fastest(rows, point.budget), "fastest"),
+        **compared(_fastest(rows, point.rel_rmse), "as_accurate"),
     }
 
 
 def auto_summary(table: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """How often auto met its budget, and how often its time was within AUTO_TARGETS["time_ratio"]
-    of the fastest setting meeting the same error (among the cases some setting meets it)."""
-    met = sum(1 for r in table if r["met"])
-    compared = [r for r in table if math.isfinite(r["ratio"])]
-    fast = sum(1 for r in compared if r["ratio"] <= AUTO_TARGETS["time_ratio"])
-    return {"cases": len(table), "met": met, "compared": len(compared), "within_ratio": fast}
+    """Among the cases that can be judged: how often auto met its budget, and how often its time
+    was within AUTO_TARGETS["time_ratio"] of the fastest setting meeting the same budget (where one
+    does), and of the fastest as accurate as auto."""
+    judged = [r for r in table if r["judged"]]
+    out = {"cases": len(judged), "met": sum(1 for r in judged if r["met"]), "unjudged": len(table) - len(judged)}
+    for key in ("fastest", "as_accurate"):
+        ratios = [r[f"{key}_ratio"] for r in table if math.isfinite(r[f"{key}_ratio"])]
+        out[f"{key}_compared"] = len(ratios)
+        out[f"{key}_within"] = sum(1 for x in ratios if x <= AUTO_TARGETS["time_ratio"])
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -204,7 +220,7 @@ class Atlas:
         knobs = list(rows.knobs)
         table = []
         if self.auto and c.auto:
-            points = self.auto_points(c, doc, base_dir, w, h, rows.reference_image, ref_key)
+            points = self.auto_points(c, doc, base_dir, w, h, rows, ref_key)
             table = [auto_row(p, rows, knobs) for p in points]
         marks = [(f"auto {r['budget']:g}", r["ms"], r["rel_rmse"]) for r in table]
         png = self.out / f"{c.name}.png"
@@ -212,27 +228,38 @@ class Atlas:
         chart.write_csv(rows, knobs, self.out / f"{c.name}.csv")
         return {"chart": c, "rows": rows, "auto": table}
 
-    def auto_points(self, c, doc, base_dir, w, h, ref, ref_key) -> list[AutoPoint]:
+    def auto_points(self, c, doc, base_dir, w, h, rows, ref_key) -> list[AutoPoint]:
         """quality: auto's render for each budget, timed like a chart's setting, against the
-        reference (one set per scene, resolution and reference)."""
+        reference (one set per scene, resolution and reference). Auto renders with another seed
+        than the reference's, so that their sample patterns do not correlate; where auto misses a
+        budget, the reference's own error is measured by a second reference with a third seed
+        (the relative RMSE between the two over √2)."""
         import lumen_cpp
 
         if ref_key in self.autos:
             return self.autos[ref_key]
+        fixed = {"width": w, "height": h, **({"threads": self.threads} if self.threads is not None else {})}
         points = []
         for budget in BUDGETS:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 scene = lumen_cpp.load_scene(with_auto(doc, budget), base_dir=base_dir)
-            fixed = {"width": w, "height": h, **({"threads": self.threads} if self.threads is not None else {})}
             ms, image, report = [], None, {}
             for _ in range(self.repeats):
-                img, report = lumen_cpp.render(scene, report=True, **fixed)
+                img, report = lumen_cpp.render(scene, report=True, seed=AUTO_SEED, **fixed)
                 ms.append(float(report["ms_total"]))
                 image = img if image is None else image
-            err = chart.relative_rmse(image, ref)
+            err = chart.relative_rmse(image, rows.reference_image)
             points.append(AutoPoint(budget, statistics.median(ms), err, list(report.get("choices", []))))
             self.log(f"{c.name}: auto {budget:g}: {statistics.median(ms):.1f} ms, rel. RMSE {err:.3g}")
+        if any(p.rel_rmse > p.budget for p in points):
+            variants = chart.SceneVariants(doc, base_dir)
+            other = lumen_cpp.render(variants.get(rows.reference), seed=AUTO_SEED + 1,
+                                     **{**fixed, **scene_knobs.split(rows.reference)[1]})
+            own = chart.relative_rmse(other, rows.reference_image) / math.sqrt(2.0)
+            self.log(f"{c.name}: the reference's own error {own:.3g}")
+            for p in points:
+                p.reference_error = own
         self.autos[ref_key] = points
         return points
 
@@ -258,14 +285,20 @@ def chart_section(result: Mapping[str, Any]) -> list[str]:
         lines.append("| " + " | ".join(chart._fmt_value(r[k]) for k in knobs) +
                      f" | {r['ms_median']:.1f} | {r['rel_rmse']:.3g} | {'*' if r['on_pareto'] else ''} |")
     if table:
-        lines += ["", "`quality: auto`:", "",
-                  "| budget | rel. RMSE | met | ms | auto's choices | fastest setting as accurate | ms | ratio |",
-                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        def ratio(x: float) -> str:
+            return f"{x:.2f}" if math.isfinite(x) else "–"
+
+        lines += ["", "`quality: auto` (rendered with seed 1, the reference with seed 0):", "",
+                  "| budget | rel. RMSE | met | ms | fastest setting meeting the budget | ms | ratio | "
+                  "fastest as accurate as auto | ms | ratio | auto's choices |",
+                  "|" + " --- |" * 11]
         for a in table:
-            ratio = f"{a['ratio']:.2f}" if math.isfinite(a["ratio"]) else "–"
-            lines.append(f"| {a['budget']:g} | {a['rel_rmse']:.3g} | {'yes' if a['met'] else '**no**'} | "
-                         f"{_fmt_ms(a['ms'])} | {a['choices'] or '–'} | {a['fastest'] or 'none in the chart'} | "
-                         f"{_fmt_ms(a['fastest_ms'])} | {ratio} |")
+            met = "yes" if a["met"] else ("**no**" if a["judged"] else
+                                          f"not judged (the reference's own error {a['reference_error']:.2g})")
+            lines.append(f"| {a['budget']:g} | {a['rel_rmse']:.3g} | {met} | {_fmt_ms(a['ms'])} | "
+                         f"{a['fastest'] or 'none in the chart'} | {_fmt_ms(a['fastest_ms'])} | "
+                         f"{ratio(a['fastest_ratio'])} | {a['as_accurate'] or 'none in the chart'} | "
+                         f"{_fmt_ms(a['as_accurate_ms'])} | {ratio(a['as_accurate_ratio'])} | {a['choices'] or '–'} |")
     lines += ["", f"Numbers: [{c.name}.csv]({c.name}.csv).", ""]
     return lines
 
@@ -285,12 +318,16 @@ def write_page(out: Path, results: Sequence[Mapping[str, Any]], regimes: Sequenc
                   "`\"render\": {\"quality\": \"auto\", \"target_error\": e}`): the charts carry no auto points.", ""]
     elif table:
         s = auto_summary(table)
+        t = AUTO_TARGETS["time_ratio"]
         lines += [f"`quality: auto`, budgets {', '.join(f'{b:g}' for b in BUDGETS)} on every chart marked with it: "
                   f"the budget was met in **{s['met']} of {s['cases']}** cases (target: "
-                  f"{AUTO_TARGETS['met_share']:.0%}); where some setting of the chart is as accurate as auto "
-                  f"({s['compared']} cases), auto's time (its measuring passes included) was within "
-                  f"{AUTO_TARGETS['time_ratio']:g}x of the fastest such setting in **{s['within_ratio']}** (target: all).",
-                  ""]
+                  f"{AUTO_TARGETS['met_share']:.0%})" +
+                  (f", {s['unjudged']} more not judged (auto missed a budget under twice the reference's own "
+                   f"error)" if s["unjudged"] else "") +
+                  f". Auto's time (its measuring passes included) was within {t:g}x of the fastest setting of "
+                  f"the chart meeting the same budget in **{s['fastest_within']} of {s['fastest_compared']}** "
+                  f"cases where one does (target: all), and within {t:g}x of the fastest setting as accurate as "
+                  f"auto in {s['as_accurate_within']} of {s['as_accurate_compared']}.", ""]
     lines += ["## Speed against accuracy", ""]
     for r in results:
         lines += chart_section(r)

@@ -89,12 +89,12 @@ std::vector<float> offset_by(const std::vector<float>& ref, double e) {
 
 TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   const std::vector<float> sixteen(300, 1.0f);
-  // r₄₁₆ = 4^(-β)·r₁₄ with β = ¾: e₁ = 0.6·r₁₄/√(1 + 4^(-1.5)), spp = ⌈(e₁/ε)^(4/3)⌉.
+  // r₄₁₆ = 4^(-β)·r₁₄ with β = ¾: e₁ = r₁₄/√(1 + 4^(-1.5)), spp = ⌈(e₁/ε)^(4/3)⌉.
   const double r14 = 0.2, beta = 0.75;
   const std::vector<float> four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
   const std::vector<float> one = offset_by(four, r14);
   std::string choice;
-  const double e1 = 0.6 * r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
+  const double e1 = r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
   for (float budget : {0.1f, 0.01f, 0.003f}) {
     const int expected = int(std::min(256.0, std::ceil(std::pow(e1 / budget, 1.0 / beta))));
     EXPECT_NEAR(choose_spp(one, four, sixteen, budget, choice), expected, 1) << budget;
@@ -106,18 +106,10 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
 
 TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {
   const std::vector<float> four(300, 1.0f);
-  const std::vector<float> one = offset_by(four, 0.05);  // e₁ = 0.0268 (β = ½) .. 0.0291 (β = 1)
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f));  // 1 sample either way
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.02f));  // 2 (β = ½) against 2
-  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.005f));  // 29 against 6
-}
-
-TEST(ErrorBudget, AnAreaLightIsAdaptiveOnlyWhereAPixelsSamplesTakeTooFewPointsBetweenThem) {
-  // 0.17/ε·4 points a pixel at most: adaptive where that is over 2 a sample.
-  EXPECT_TRUE(may_sample_adaptively(1, 0.1f));     // 6.8 points
-  EXPECT_FALSE(may_sample_adaptively(4, 0.1f));    // 1.7 a sample
-  EXPECT_TRUE(may_sample_adaptively(4, 0.03f));    // 5.7 a sample
-  EXPECT_FALSE(may_sample_adaptively(64, 0.01f));  // 1.06 a sample
+  const std::vector<float> one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f));  // 1 sample either way
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f));  // 3 (β = ½) against 2
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f));   // 20 against 5
 }
 
 TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {

@@ -203,6 +203,30 @@ TEST(Rasterizer, SamplePositionsFollowThePattern) {
       }
 }
 
+// The error budget's measuring passes: a footprint shrinks each sample's offset towards the
+// pixel's centre (to the nearest 1/256 pixel), the same pattern otherwise.
+TEST(Rasterizer, AFootprintGathersTheSamplesAboutThePixelCentre) {
+  const int W = 40, H = 36, spp = 16;
+  const ViewGeometry g = make_geometry({}, {});
+  RasterSetup setup(g, W, H, 1);
+  TileVisibility vis;
+  const vec2 footprint(0.5f, 0.25f);
+  for (size_t t = 0; t < setup.tile_count(); ++t) {
+    rasterize_tile(setup, t, spp, 7, vis, footprint);
+    const TileRange r = vis.range;
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int x = r.x0; x < r.x1; ++x)
+        for (int s = 0; s < spp; ++s) {
+          const ivec2 o = sample_offset(x, y, s, spp, 7) - ivec2(kSubpixelScale / 2);
+          const ivec2 expected = ivec2(kSubpixelScale / 2) + ivec2(glm::round(vec2(o) * footprint));
+          const size_t k = (size_t(y - r.y0) * vis.width() + (x - r.x0)) * spp + s;
+          ASSERT_EQ(vis.position[k], ivec2(x, y) * kSubpixelScale + expected);
+          ASSERT_LE(std::abs(expected.x - kSubpixelScale / 2), kSubpixelScale / 4);
+          ASSERT_LE(std::abs(expected.y - kSubpixelScale / 2), kSubpixelScale / 8);
+        }
+  }
+}
+
 // --- the fill rule ----------------------------------------------------------------------------
 
 // An axis-aligned rectangle whose sides run through pixel centres: by the top-left rule the

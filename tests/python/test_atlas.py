@@ -50,7 +50,7 @@ def test_the_page_links_every_picture_and_names_the_command(quick_atlas):
     assert linked == {p.name for p in quick_atlas.glob("*.png")}
     assert f"python -m lumen_cpp atlas -o {quick_atlas} --quick" in page and "cores" in page
     if atlas.auto_available():
-        assert "`quality: auto`:" in page
+        assert "`quality: auto` (rendered with seed 1" in page and "fastest setting meeting the budget" in page
     else:
         assert "`quality: auto` is not in this build" in page
 
@@ -63,18 +63,27 @@ def test_near_field_chart_measures_the_sampled_light_against_the_closed_form(qui
     assert min(sampled) > 0.5  # 1 and 4 points on a light 0.05 away
 
 
-def test_auto_row_compares_with_the_fastest_setting_as_accurate_as_auto():
+def test_auto_row_compares_with_the_fastest_setting_meeting_the_budget_and_as_accurate_as_auto():
     rows = [{"spp": 1, "ms_median": 10.0, "rel_rmse": 0.2}, {"spp": 4, "ms_median": 30.0, "rel_rmse": 0.05},
             {"spp": 16, "ms_median": 100.0, "rel_rmse": 0.02}, {"spp": 8, "ms_median": 120.0, "rel_rmse": 0.03}]
     row = atlas.auto_row(atlas.AutoPoint(0.03, 45.0, 0.025, ["spp 16"]), rows, ["spp"])
-    assert row["met"] and row["fastest"] == "spp=16" and row["ratio"] == pytest.approx(0.45)
+    assert row["met"] and row["judged"]
+    assert row["fastest"] == "spp=16" and row["fastest_ratio"] == pytest.approx(0.45)
+    assert row["as_accurate"] == "spp=16" and row["as_accurate_ratio"] == pytest.approx(0.45)
     missed = atlas.auto_row(atlas.AutoPoint(0.01, 200.0, 0.012), rows, ["spp"])
-    assert not missed["met"] and missed["fastest"] is None and math.isnan(missed["ratio"])
-    # Within a loose budget but more accurate than it needs: compared with what is as accurate.
+    assert not missed["met"] and missed["judged"] and missed["fastest"] is None
+    assert math.isnan(missed["fastest_ratio"]) and math.isnan(missed["as_accurate_ratio"])
+    # Within a loose budget and more accurate than it needs: slower than the fastest setting
+    # meeting the budget, faster than what is as accurate.
     loose = atlas.auto_row(atlas.AutoPoint(0.1, 60.0, 0.04), rows, ["spp"])
-    assert loose["fastest"] == "spp=16" and loose["ratio"] == pytest.approx(0.6)
-    slow = atlas.auto_row(atlas.AutoPoint(0.1, 200.0, 0.04), rows, ["spp"])
-    assert atlas.auto_summary([row, missed, loose, slow]) == {"cases": 4, "met": 3, "compared": 3, "within_ratio": 2}
+    assert loose["fastest"] == "spp=4" and loose["fastest_ratio"] == pytest.approx(2.0)
+    assert loose["as_accurate"] == "spp=16" and loose["as_accurate_ratio"] == pytest.approx(0.6)
+    # A miss within the reference's own error is not judged.
+    blurred = atlas.auto_row(atlas.AutoPoint(0.01, 200.0, 0.012, reference_error=0.008), rows, ["spp"])
+    assert not blurred["met"] and not blurred["judged"]
+    assert atlas.auto_summary([row, missed, loose, blurred]) == {
+        "cases": 3, "met": 2, "unjudged": 1, "fastest_compared": 2, "fastest_within": 1,
+        "as_accurate_compared": 2, "as_accurate_within": 2}
 
 
 def test_with_auto_sets_the_render_keys_on_a_copy():

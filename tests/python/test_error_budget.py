@@ -76,7 +76,7 @@ def test_adaptive_shadow_sampling_meets_the_budget_where_the_pixels_need_few_sam
     reference = np.asarray(lumen_cpp.render(doc, spp=64, area_samples=1024, seed=1))
     img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True)
     assert relative_rmse(img, reference) <= target, report["choices"]
-    assert chosen(report, "render.spp") <= 8
+    assert chosen(report, "render.spp") <= 16
     assert any(c.startswith("lights[0]: adaptive: 4 points first, ") for c in report["choices"]), report["choices"]
 
 
