@@ -6,6 +6,7 @@
 #pragma once
 #include <cmath>
 #include <limits>
+#include <string>
 #include <variant>
 
 #include "lights/area_light.h"
@@ -21,6 +22,7 @@ using LightModel = std::variant<PointLight, DirectionalLight, SpotLight, AreaLig
 struct Light {
   LightModel model;
   bool casts_shadows = true;  // "shadows": false per light, as engines allow
+  std::string where;          // JSON path, for messages: "lights[1]"
 };
 
 struct LightSample {

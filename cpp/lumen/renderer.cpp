@@ -141,7 +141,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
           measured = {std::max(pilot_pass->mean_square[index], pilot_pass->image_level),
                       pilot_pass->point_variance[index]};
         const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, measured, choice);
-        choices.push_back("lights[" + std::to_string(index) + "]: " + choice);
+        choices.push_back(l.where + ": " + choice);
         a->samples = plan.samples;
         if (plan.adaptive) {
           ViewLight pilot = shading.lights.back();
@@ -357,6 +357,47 @@ static Scene aliasing_pass(const Scene& scene, int spp) {
 }
 
 // mean L² over an image's pixels and channels.
+static double mean_square_of(const Image& image);
+
+// Skips the lights whose contributions are within `budget` of the image (relative RMS, in
+// quadrature), the dimmest first: each measured alone in an aliasing pass, without shadows (an
+// upper bound), ambient or emission, the fog's colour black (it still dims the light).
+static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates, double image_mean_square,
+                            float budget, std::vector<std::string>& choices) {
+  if (!(image_mean_square > 0.0)) return;
+  std::vector<std::pair<double, size_t>> share;  // (relative RMS, light)
+  for (size_t l : candidates) {
+    Scene alone = aliasing_pass(scene, 1);
+    alone.lights = {scene.lights[l]};
+    for (Object& o : alone.objects) o.emitter_light = -1;
+    alone.ambient = rgb(0.0f);
+    for (Material& m : alone.materials) m.emission = rgb(0.0f);
+    alone.fog.colour = rgb(0.0f);
+    alone.render.shadows = false;
+    share.emplace_back(std::sqrt(mean_square_of(render_frame(alone, nullptr, {}, nullptr, {})) / image_mean_square), l);
+  }
+  std::sort(share.begin(), share.end());
+  double spent = 0.0;
+  std::vector<bool> skipped(scene.lights.size(), false);
+  for (const auto& [r, l] : share) {
+    if (spent + r * r > double(budget) * double(budget)) break;
+    spent += r * r;
+    skipped[l] = true;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, ": skipped (its contribution's RMS is %.3g of the image's)", r);
+    choices.push_back(scene.lights[l].where + buf);
+  }
+  // Erase them, and renumber the area lights' surfaces.
+  std::vector<int> renumbered(scene.lights.size(), -1);
+  std::vector<Light> kept;
+  for (size_t l = 0; l < scene.lights.size(); ++l)
+    if (!skipped[l]) renumbered[l] = int(kept.size()), kept.push_back(scene.lights[l]);
+  scene.lights = std::move(kept);
+  for (Object& o : scene.objects)
+    if (o.emitter_light >= 0) o.emitter_light = renumbered[size_t(o.emitter_light)];
+}
+
+// mean L² over an image's pixels and channels.
 static double mean_square_of(const Image& image) {
   double sum = 0.0;
   for (float v : image.pixels) sum += double(v) * double(v);
@@ -379,9 +420,13 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   for (const Light& l : scene.lights) sampled += samples_adaptively(l, chosen.render, occluders) ? 1 : 0;
   const bool sampled_lights = sampled > 0;
   const bool spheres = has_sphere(scene);
+  // Lights that may be skipped: not area lights (their plans spend what they need), and not alone.
+  std::vector<size_t> skippable;
+  for (size_t l = 0; l < scene.lights.size() && scene.lights.size() > 1; ++l)
+    if (!std::holds_alternative<AreaLight>(scene.lights[l].model)) skippable.push_back(l);
   const float rest = std::sqrt(std::max(0.0f, budget * budget - fresnel * fresnel));
-  const float norm =
-      std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) + (sampled_lights ? 0.55f * 0.55f : 0.0f));
+  const float norm = std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) +
+                               (sampled_lights ? 0.55f * 0.55f : 0.0f) + (skippable.empty() ? 0.0f : 0.3f * 0.3f));
   const float share = rest / norm;
   if (spheres) {
     // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
@@ -404,6 +449,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, pixels, choice, emitters);
     choices.push_back("render.spp: " + choice);
   }
+  if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
   chosen.render.target_error = 0.55f * share;  // the area lights' share (shading.cpp)
   PilotPass pilot;
   if (sampled_lights) {

@@ -349,6 +349,7 @@ struct Loader {
     if (auto ls = root.find("lights"))
       for (size_t i = 0; i < ls->size(); ++i) {
         scene.lights.push_back(parse_light((*ls)[i], base_dir.string(), scene.warnings));
+        scene.lights.back().where = "lights[" + std::to_string(i) + "]";
         if (const auto* a = std::get_if<AreaLight>(&scene.lights.back().model)) add_emitter(*a, int(i));
       }
     if (scene.lights.empty() && glm::length(scene.ambient) == 0.0f)

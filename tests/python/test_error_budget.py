@@ -100,6 +100,28 @@ def test_a_bright_emitting_sphere_takes_finer_facets_than_the_lit_ones():
     assert relative_rmse(img, reference) <= 0.03, report["choices"]
 
 
+def test_a_light_too_dim_for_the_budget_is_skipped():
+    doc = {"camera": {"eye": [0, 2, 4], "target": [0, 0, 0], "fov_deg": 50},
+           "materials": {"m": {"model": "blinn_phong", "kd": [0.6, 0.6, 0.6], "ks": [0.3, 0.3, 0.3], "n": 20}},
+           "objects": [{"type": "rectangle", "material": "m", "transform": {"scale": 3, "rotate_deg": [-90, 0, 0]}},
+                       {"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "m"}],
+           "lights": [{"type": "point", "position": [2, 3, 2], "intensity": [20, 20, 20]},
+                      {"type": "point", "position": [-2, 2, 1], "intensity": [0.2, 0.2, 0.2]}]}
+    size = {"width": 64, "height": 48}
+    reference = np.asarray(lumen_cpp.render(doc, spp=64, **size))
+    without = copy.deepcopy(doc)
+    del without["lights"][1]
+    dropped = relative_rmse(np.asarray(lumen_cpp.render(without, spp=64, **size)), reference)
+    for target, skipped in ((0.1, True), (0.003, False)):
+        img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True, **size)
+        said = [c for c in report["choices"] if "skipped" in c]
+        assert len(said) == int(skipped) and all(c.startswith("lights[1]: skipped") for c in said), said
+        assert relative_rmse(img, reference) <= target
+        if skipped:  # measured on a quarter of the area, unshadowed: near the true loss, not below it
+            measured = float(said[0].split("RMS is ")[1].split()[0])
+            assert 0.9 * dropped <= measured <= 2.5 * dropped, (measured, dropped)
+
+
 def test_a_tighter_budget_gives_a_smaller_error(cornell_area_reference):
     doc = scene_doc("cornell_area.json")
     errors = []
