@@ -108,11 +108,12 @@ def test_a_light_too_dim_for_the_budget_is_skipped():
            "lights": [{"type": "point", "position": [2, 3, 2], "intensity": [20, 20, 20]},
                       {"type": "point", "position": [-2, 2, 1], "intensity": [0.2, 0.2, 0.2]}]}
     size = {"width": 64, "height": 48}
-    reference = np.asarray(lumen_cpp.render(doc, spp=64, **size))
-    without = copy.deepcopy(doc)
+    fine = dict(doc, render={"tessellation_px": 0.02})  # converged in what auto chooses
+    reference = np.asarray(lumen_cpp.render(fine, spp=256, seed=1, **size))
+    without = copy.deepcopy(fine)
     del without["lights"][1]
-    dropped = relative_rmse(np.asarray(lumen_cpp.render(without, spp=64, **size)), reference)
-    for target, skipped in ((0.1, True), (0.003, False)):
+    dropped = relative_rmse(np.asarray(lumen_cpp.render(without, spp=256, seed=1, **size)), reference)
+    for target, skipped in ((0.1, True), (0.01, False)):
         img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True, **size)
         said = [c for c in report["choices"] if "skipped" in c]
         assert len(said) == int(skipped) and all(c.startswith("lights[1]: skipped") for c in said), said
