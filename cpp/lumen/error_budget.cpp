@@ -175,7 +175,7 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-static double spp_for(double e1, double beta, float budget) {
+static double spp_for(double e1, double beta, float budget) {  // (the aliasing alone)
   return std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0);
 }
 
@@ -220,19 +220,36 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
   return std::sqrt(sum / (12.0 * pixels * image_mean_square));
 }
 
-int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
-               float budget, std::string& choice, double emitter_error) {
+Aliasing measure_aliasing(const std::vector<float>& one, const std::vector<float>& four,
+                          const std::vector<float>& sixteen, double emitter_error) {
+  Aliasing a;
   const double r14 = relative_rmse(one, four);
-  const double r416 = sixteen.empty() ? 0.0 : relative_rmse(four, sixteen);
-  double beta = 0.5;
-  if (!sixteen.empty()) beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
-  const double e1 = one_sample_error(r14, beta);
-  const int measured = int(spp_for(e1, beta, budget));
-  const int emitters = emitter_error > 0.0 ? int(spp_for(emitter_error, 0.75, budget)) : 1;
-  choice = format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured on a quarter of the "
-                  "image's area", std::max(measured, emitters), e1, beta) +
-           (emitters > measured ? format("; the emitters' outlines err by %.3g, as spp^-0.75)", emitter_error) : ")");
-  return std::max(measured, emitters);
+  if (!sixteen.empty()) {
+    const double r416 = relative_rmse(four, sixteen);
+    a.beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
+  }
+  a.e1 = one_sample_error(r14, a.beta);
+  a.emitters = emitter_error;
+  return a;
+}
+
+int fewest_samples(const Aliasing& a, float budget, double noise) {
+  const double b2 = double(budget) * double(budget);
+  auto within = [&](int spp) { return a.at(spp) * a.at(spp) + noise / spp <= b2; };
+  if (!within(256)) return noise > 0.0 ? 0 : 256;
+  int lo = 1, hi = 256;  // the error falls with spp: the first that is within
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (within(mid)) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
+std::string describe(const Aliasing& a, int spp) {
+  return format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured on a quarter of the "
+                "image's area", spp, a.e1, a.beta) +
+         (a.emitters > a.e1 ? format("; the emitters' outlines err by %.3g, as spp^-0.5)", a.emitters) : ")");
 }
 
 static rgb emitted_radiance(const Scene& scene, const Object& o) {

@@ -24,6 +24,8 @@
 // most 0.4ε; none when every term stays exact), the rest goes to the methods the scene uses in the
 // ratios spheres 0.45, pixels 0.55, area lights 0.55.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -72,20 +74,29 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // samples (β = 1/2 for noise-like detail, 3/4 for edges, up to 1), the relative RMSEs between
 // them are r₁₄ = e₁·√(1 + 4^(-2β)) and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to
 // [½, 1], and e₁, taken for the frame's (at edges its pixels' is up to √2 less; on scenes/ 0.5
-// to 1.06 times). spp = ⌈(e₁ / budget)^(1/β)⌉ in [1, 256].
-// Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest: when that asks at
-// most one sample more than β = 1 would (sixteen_samples_needed() false), taking it costs less
-// than the 16-sample render, which costs a whole frame's samples at one a pixel.
+// to 1.06 times). Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest:
+// when that asks at most one sample more than β = 1 would (sixteen_samples_needed() false),
+// taking it costs less than the 16-sample render, a whole frame's samples at one a pixel.
+bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget);
 // The one-sample aliasing of the emitting surfaces' outlines, which a quarter of the area can miss
 // when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
 // by c − [c > ½], 1/12 in mean square, times the contrast Le² (mean over the channels) over the
 // image's mean square L̄²; the relative RMSE is √(Σ ℓ·Le² / (12·W·H·L̄²)), ℓ the outline's pixels
-// (2πρ for a sphere, the perimeter of the projected bounding box otherwise). It falls as
-// spp^(-3/4) (Mitchell 1996, edges under stratified samples).
+// (2πρ for a sphere, the perimeter of the projected bounding box otherwise). Taken to fall as
+// spp^(-1/2), the slowest rate: a straight edge's would be spp^(-3/4) (Mitchell 1996), but a
+// sphere light 2 pixels across fell as spp^(-0.55) from 4 to 16 samples.
 double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square);
-bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget);
-int choose_spp(const std::vector<float>& one, const std::vector<float>& four, const std::vector<float>& sixteen,
-               float budget, std::string& choice, double emitter_error = 0.0);
+struct Aliasing {
+  double e1 = 0.0, beta = 0.5;  // one sample's error, and its rate
+  double emitters = 0.0;        // the emitters' outlines' (emitter_outline_error), at rate ½
+  double at(double spp) const { return std::max(e1 * std::pow(spp, -beta), emitters / std::sqrt(spp)); }
+};
+Aliasing measure_aliasing(const std::vector<float>& one, const std::vector<float>& four,
+                          const std::vector<float>& sixteen, double emitter_error);
+// The fewest samples per pixel, 1 … 256, with at(spp)² + noise/spp ≤ budget² (noise: the area
+// lights' squared relative error at one sample a pixel; 0 without); 0 if even 256 do not.
+int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);
+std::string describe(const Aliasing& a, int spp);
 
 // The spheres' tessellation under the budget b. A silhouette whose facets stray t pixels from the
 // true outline errs by ~0.6·t·c in the pixels along it, c the sphere's contrast against the

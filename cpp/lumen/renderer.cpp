@@ -435,23 +435,24 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
     choose_tessellation(chosen, frame_transforms(scene), 0.45f * share, mean_square, choices);
   }
-  // Samples per pixel, from the aliasing that a quarter-resolution frame shows at 1, 4 and 16.
+  // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples.
+  const float pixels = 0.55f * share, lights = sampled_lights ? 0.55f * share : 0.0f;
   double image_mean_square = 0.0;
+  Aliasing aliasing;
   {
     const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
     image_mean_square = mean_square_of(one);
     const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
-    const float pixels = 0.55f * share;
     const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
                               ? render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {}) : Image{};
-    std::string choice;
-    const double emitters = emitter_outline_error(chosen, frame_transforms(chosen), image_mean_square);
-    chosen.render.spp = choose_spp(one.pixels, four.pixels, sixteen.pixels, pixels, choice, emitters);
-    choices.push_back("render.spp: " + choice);
+    aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
+                                emitter_outline_error(chosen, frame_transforms(chosen), image_mean_square));
   }
   if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
-  chosen.render.target_error = 0.55f * share;  // the area lights' share (shading.cpp)
+  // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
+  // resolution): V/level for the worst light, the squared relative error of one point a pixel.
   PilotPass pilot;
+  double noise = 0.0;
   if (sampled_lights) {
     Scene q = quarter_of(chosen, 1);
     q.render.automatic_quality = true;  // (its lights take their pilots)
@@ -459,7 +460,31 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     pilot.image_level = image_mean_square / double(sampled);
     render_frame(q, nullptr, {}, nullptr, {}, &pilot);
     pilot.measuring = false;
+    for (size_t l = 0; l < pilot.mean_square.size(); ++l) {
+      const double level = std::max(pilot.mean_square[l], pilot.image_level);
+      if (level > 0.0) noise = std::max(noise, pilot.point_variance[l] / level);
+    }
   }
+  // Samples per pixel and the lights' points together: the pixels' and the lights' shares pooled,
+  // the cheapest spp·(1 + n) of n = 1 or 2 points a sample within them, unless each on its own
+  // share, the lights adaptively, costs less: spp·(1 + 2·4), the pilot's 4 points and at most as
+  // many again where refined.
+  const int alone = fewest_samples(aliasing, pixels);
+  int spp = 0, points = 0;
+  const float pooled = std::sqrt(pixels * pixels + lights * lights);
+  for (int n = 1; sampled_lights && n <= 2; ++n) {
+    const int s = fewest_samples(aliasing, pooled, noise / n);
+    if (s > 0 && s * (1 + n) < alone * 9 && (spp == 0 || s * (1 + n) < spp * (1 + points))) spp = s, points = n;
+  }
+  if (spp > 0) {
+    const double a = aliasing.at(spp);
+    chosen.render.target_error = float(std::sqrt(std::max(double(pooled) * pooled - a * a, 1e-12)));
+  } else {
+    spp = alone;
+    chosen.render.target_error = lights;  // the area lights' share (shading.cpp)
+  }
+  chosen.render.spp = spp;
+  choices.push_back("render.spp: " + describe(aliasing, spp));
   const double ms_budget = ms_since(t_start);
   Image image = render_frame(chosen, stats, progress, nullptr, std::move(choices), sampled_lights ? &pilot : nullptr);
   if (stats) {

@@ -295,7 +295,7 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
     sc.pilot_variance_sum.resize(f.lights.size(), 0.0);
     sc.pilot_count.resize(f.lights.size(), 0.0);
     for (const PilotSample& p : sc.pilots) {
-      sc.pilot_square_sum[l] += p.mean() * p.mean(), sc.pilot_variance_sum[l] += p.point_variance();
+      sc.pilot_square_sum[l] += p.estimate() * p.estimate(), sc.pilot_variance_sum[l] += p.point_variance();
       sc.pilot_count[l] += 1.0;
     }
     return;
@@ -310,7 +310,7 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   sc.pilot_order.resize(sc.pilots.size());
   for (size_t i = 0; i < sc.pilots.size(); ++i) {
     error += sc.pilots[i].variance_of_mean();
-    allowed += budget * budget * spp * (frame > 0.0 ? frame : sc.pilots[i].mean() * sc.pilots[i].mean());
+    allowed += budget * budget * spp * (frame > 0.0 ? frame : sc.pilots[i].estimate() * sc.pilots[i].estimate());
     sc.pilot_order[i] = uint32_t(i);
   }
   std::sort(sc.pilot_order.begin(), sc.pilot_order.end(), [&](uint32_t a, uint32_t b) {

@@ -90,18 +90,19 @@ struct PilotSample {
     const double y = luminance(c);
     specular_y += y, specular_y2 += y * y;
   }
-  double mean() const { return sum_y / std::max(points, 1); }
-  // The variance of one point's luminance (all of it, diffuse and specular).
-  double point_variance() const {
-    const double m = mean();
-    return points > 1 ? std::max(0.0, (sum_y2 - double(points) * m * m) / double(points - 1)) : 0.0;
+  // A point carries 1/points of the light (its area's share): the estimate is the sum of its
+  // points' luminances y, and one point alone would give points·y.
+  double estimate() const { return sum_y; }
+  // The variance of a one-point estimate, points²·s²(y) (all of it, diffuse and specular).
+  double point_variance() const { return sample_variance(sum_y, sum_y2) * double(points) * double(points); }
+  double sample_variance(double s, double s2) const {
+    const double m = s / std::max(points, 1);
+    return points > 1 ? std::max(0.0, (s2 - double(points) * m * m) / double(points - 1)) : 0.0;
   }
   // The squared standard error of the estimate (of the specular lobe alone when the diffuse part
   // is exact), the points taken as independent: an upper bound for stratified ones.
   double variance_of_mean() const {
-    const double s = whole ? specular_y : sum_y, s2 = whole ? specular_y2 : sum_y2;
-    const double m = s / std::max(points, 1);
-    return std::max(0.0, (s2 - double(points) * m * m) / std::max(points - 1, 1)) / std::max(points, 1);
+    return whole ? sample_variance(specular_y, specular_y2) * double(points) : point_variance() / std::max(points, 1);
   }
 };
 

@@ -93,15 +93,32 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   const double r14 = 0.2, beta = 0.75;
   const std::vector<float> four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
   const std::vector<float> one = offset_by(four, r14);
-  std::string choice;
+  const Aliasing a = measure_aliasing(one, four, sixteen, 0.0);
   const double e1 = r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
+  EXPECT_NEAR(a.beta, beta, 1e-3);
+  EXPECT_NEAR(a.e1, e1, 1e-4);
   for (float budget : {0.1f, 0.01f, 0.003f}) {
     const int expected = int(std::min(256.0, std::ceil(std::pow(e1 / budget, 1.0 / beta))));
-    EXPECT_NEAR(choose_spp(one, four, sixteen, budget, choice), expected, 1) << budget;
+    EXPECT_NEAR(fewest_samples(a, budget), expected, 1) << budget;
   }
   // Without the 16-sample render β is ½, the slowest: never fewer samples than with it.
-  for (float budget : {0.1f, 0.03f, 0.01f})
-    EXPECT_GE(choose_spp(one, four, {}, budget, choice), choose_spp(one, four, sixteen, budget, choice)) << budget;
+  const Aliasing slow = measure_aliasing(one, four, {}, 0.0);
+  for (float budget : {0.1f, 0.03f, 0.01f}) EXPECT_GE(fewest_samples(slow, budget), fewest_samples(a, budget)) << budget;
+  // The emitters' outlines, at rate ½, ask for more where they err more.
+  Aliasing bright = a;
+  bright.emitters = 10.0 * e1;
+  EXPECT_EQ(fewest_samples(bright, 0.01f), 256);  // (10·0.177/0.01)² > 256: the cap
+  bright.emitters = 2.0 * e1;
+  EXPECT_NEAR(fewest_samples(bright, 0.1f), std::ceil(std::pow(2.0 * e1 / 0.1, 2.0)), 1);
+}
+
+TEST(ErrorBudget, TheAreaLightsNoiseSharesTheBudgetWithTheAliasing) {
+  Aliasing a;
+  a.e1 = 0.2, a.beta = 1.0;
+  // e₁²/s² + noise/s ≤ ε²: with noise 0.01 and ε = 0.05, s = 7 (0.00082 + 0.00143 ≤ 0.0025; 6 gives 0.00278).
+  EXPECT_EQ(fewest_samples(a, 0.05f, 0.01), 7);
+  EXPECT_EQ(fewest_samples(a, 0.05f, 0.0), 4);
+  EXPECT_EQ(fewest_samples(a, 0.001f, 1.0), 0);  // not within 256 samples
 }
 
 TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {

@@ -53,8 +53,8 @@ def test_auto_meets_its_budget_and_reports_its_choices(cornell_area_reference, t
     assert np.isfinite(img).all()
     err = relative_rmse(img, cornell_area_reference)
     assert err <= target, (err, report["choices"])
-    # The light seen in the image needs many pixel samples; between them they take enough points.
-    assert any(c.startswith("lights[0]: ") and " point(s) a sample, " in c for c in report["choices"])
+    # (The light seen in the image needs many pixel samples: they may take its points between them.)
+    assert any(c.startswith("lights[0]: ") for c in report["choices"])
     assert chosen(report, "render.spp") >= 1
     assert 0 < report["ms_budget"] < report["ms_total"]  # the measuring passes, counted in the total
 
