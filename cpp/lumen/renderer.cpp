@@ -357,7 +357,11 @@ static Scene aliasing_pass(const Scene& scene, int spp) {
 }
 
 // mean L² over an image's pixels and channels.
-static double mean_square_of(const Image& image);
+static double mean_square_of(const Image& image) {
+  double sum = 0.0;
+  for (float v : image.pixels) sum += double(v) * double(v);
+  return image.pixels.empty() ? 0.0 : sum / double(image.pixels.size());
+}
 
 // Skips the lights whose contributions are within `budget` of the image (relative RMS, in
 // quadrature), the dimmest first: each measured alone in an aliasing pass, without shadows (an
@@ -397,13 +401,6 @@ static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates,
     if (o.emitter_light >= 0) o.emitter_light = renumbered[size_t(o.emitter_light)];
 }
 
-// mean L² over an image's pixels and channels.
-static double mean_square_of(const Image& image) {
-  double sum = 0.0;
-  for (float v : image.pixels) sum += double(v) * double(v);
-  return image.pixels.empty() ? 0.0 : sum / double(image.pixels.size());
-}
-
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
   if (!scene.render.automatic_quality) return render_frame(scene, stats, progress, nullptr, {});
   const float budget = scene.render.target_error;
@@ -413,7 +410,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   std::vector<std::string> choices;
   // The budget is shared in quadrature: first what Schlick's Fresnel takes (at most 0.4ε, none
   // when every term stays exact), then the rest among the methods the scene uses, in the ratios
-  // spheres' facets 0.45, pixels' samples 0.55, area lights' samples 0.55.
+  // spheres' facets 0.45, pixels' samples 0.55, area lights' samples 0.55, skipped lights 0.3.
   const float fresnel = choose_fresnel(chosen, 0.4f * budget, choices);
   const bool occluders = anything_can_occlude(scene);
   int sampled = 0;  // lights sampled by the budget's plans (a pilot pass measures them first)
