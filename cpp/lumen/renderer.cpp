@@ -45,6 +45,17 @@ struct RenderCache {
   std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles
   std::vector<uvec3> bvh_triangles;
   std::unique_ptr<ShadowRayTracer> tracer;
+  // The area lights' point sets, drawn once for each seed, count and number of sets.
+  std::vector<std::shared_ptr<const AreaLight::Pattern>> patterns;
+  std::shared_ptr<const AreaLight::Pattern> pattern(uint64_t seed, int samples, int sets) {
+    for (const auto& p : patterns)
+      if (p->seed == seed && p->samples == samples && p->sets == sets) return p;
+    auto p = AreaLight::draw_pattern(seed, samples, sets);
+    if (!p) return p;
+    if (patterns.size() >= 32) patterns.erase(patterns.begin());  // (the oldest)
+    patterns.push_back(p);
+    return p;
+  }
 };
 
 std::shared_ptr<RenderCache> share_render_cache(const Scene& scene) {
@@ -147,11 +158,12 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
           ViewLight pilot = shading.lights.back();
           auto& pa = std::get<AreaLight>(pilot.model);
           pa.samples = plan.pilot;
-          pa.prepare_pattern(rs.seed + index + 1 + 0x9e3779b9u);
+          pa.pattern = cache->pattern(rs.seed + index + 1 + 0x9e3779b9u, pa.samples, AreaLight::kPatternSets);
           shading.pilot_light.back() = std::move(pilot);
         }
       }
-      a->prepare_pattern(rs.seed + shading.lights.size(), rs.one_light_pattern ? 1 : AreaLight::kPatternSets);
+      a->pattern = cache->pattern(rs.seed + shading.lights.size(), a->samples,
+                                  rs.one_light_pattern ? 1 : AreaLight::kPatternSets);
     }
     any_shadows = any_shadows || l.casts_shadows;
     any_batched = any_batched || batchable(shading.lights.back());

@@ -48,21 +48,21 @@ static vec2 concentric_disk(vec2 u) {
   return r * vec2(std::cos(phi), std::sin(phi));
 }
 
-void AreaLight::prepare_pattern(uint64_t seed, int sets) {
-  pattern.clear();
-  pattern_sets = 0;
-  if (samples > 1024) return;  // that many sets of that many points would not pay for themselves
-  pattern_sets = std::max(1, sets);
-  pattern.resize(size_t(pattern_sets) * size_t(samples));
-  for (int set = 0; set < pattern_sets; ++set) {
+std::shared_ptr<const AreaLight::Pattern> AreaLight::draw_pattern(uint64_t seed, int samples, int sets) {
+  if (samples > 1024 || samples < 1) return nullptr;  // that many sets of that many points would not pay
+  auto out = std::make_shared<Pattern>();
+  out->seed = seed, out->samples = samples, out->sets = std::max(1, sets);
+  out->points.resize(size_t(out->sets) * size_t(samples));
+  for (int set = 0; set < out->sets; ++set) {
     uint32_t p = pattern_hash(samples, set, 0x5eed, seed);
-    for (int k = 0; k < samples; ++k) pattern[size_t(set) * size_t(samples) + size_t(k)] = stratified_sample(k, samples, p);
+    for (int k = 0; k < samples; ++k) out->points[size_t(set) * size_t(samples) + size_t(k)] = stratified_sample(k, samples, p);
   }
+  return out;
 }
 
 AreaLight::Point AreaLight::sample(int k, uint32_t hash) const {
-  vec2 u = pattern_sets > 0 && pattern.size() == size_t(pattern_sets) * size_t(samples)
-               ? pattern[size_t(hash % uint32_t(pattern_sets)) * size_t(samples) + size_t(k)]
+  vec2 u = pattern && pattern->samples == samples
+               ? pattern->points[size_t(hash % uint32_t(pattern->sets)) * size_t(samples) + size_t(k)]
                : stratified_sample(k, samples, hash);
   vec3 p, n;
   const float two_pi = glm::two_pi<float>();

@@ -14,6 +14,7 @@
 // edges: measured 2-3x the error for the same samples.)
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "../mesh.h"
@@ -38,8 +39,14 @@ struct AreaLight {
   float det = 1.0f;          // |det| of that 3x3 part
 
   static constexpr int kPatternSets = 1024;  // fewer sets correlate the errors of many pixels
-  std::vector<vec2> pattern;  // the frame's sets of points in [0,1)², pattern_sets x samples
-  int pattern_sets = 0;
+  // The frame's point sets: `sets` sets of `samples` points in [0,1)², drawn from `seed` (kept
+  // between frames by the renderer: 1024 sets of 256 points took 6 ms a frame to draw).
+  struct Pattern {
+    uint64_t seed = 0;
+    int samples = 0, sets = 0;
+    std::vector<vec2> points;
+  };
+  std::shared_ptr<const Pattern> pattern;
 
   // Planar shapes: the outline (polygon() at kMaxIrradiancePolygon segments for a disk) and the
   // emitting side's normal in the sampling frame, kept by set_frame for the closed form.
@@ -47,9 +54,10 @@ struct AreaLight {
   vec3 emitter_normal{0.0f, 0.0f, 1.0f};
 
   void set_frame(const mat4& frame_from_world);
-  // Draws the frame's `sets` point sets for `samples` points (after any override of samples); a
-  // sample takes one by its hash. For very many samples the points are computed on the fly.
-  void prepare_pattern(uint64_t seed, int sets = kPatternSets);
+  // Draws `sets` point sets of `samples` points; a sample takes one by its hash. None for very
+  // many samples (over 1024): their points are computed on the fly.
+  static std::shared_ptr<const Pattern> draw_pattern(uint64_t seed, int samples, int sets = kPatternSets);
+  void prepare_pattern(uint64_t seed, int sets = kPatternSets) { pattern = draw_pattern(seed, samples, sets); }
   // Area of the untransformed shape.
   float model_area() const;
   // Sample k of `samples`, for a shading sample's 32-bit hash: position, unit normal (emitting
