@@ -1,7 +1,7 @@
 """python -m lumen_cpp atlas: every speed/accuracy chart and every failure regime, regenerated
 into one folder with a page that shows them.
 
-    python -m lumen_cpp atlas [-o docs/atlas] [--quick] [--repeats 2] [--threads N]
+    python -m lumen_cpp atlas [-o docs/atlas] [--quick] [--repeats 5] [--threads N]
 
 For each knob, on the scenes that exercise it (scenes/*.json, and a purpose-built near-field
 scene where none does), chart.run_chart renders the grid of settings and chart.plot_chart draws
@@ -37,6 +37,7 @@ BUDGETS = (0.1, 0.03, 0.01, 0.003)
 QUICK_SKIPS = ("lights_area_samples",)  # too slow for --quick even at 32 x 32
 AUTO_TARGETS = {"met_share": 0.9, "time_ratio": 1.5}  # the issue's targets for quality: auto
 AUTO_SEED = 1  # auto's sample patterns, other than the references' (seed 0)
+REPEAT_SECONDS = 2.0  # a setting's renders stop repeating once they add up to this
 
 
 @dataclass(frozen=True)
@@ -210,7 +211,7 @@ class Atlas:
         ref_key = f"{self.scene_key(c)} {w}x{h} {sorted(reference.items())}"
         known = self.references.get(ref_key)
         rows = chart.run_chart(doc, self.knobs(c), reference, repeats=self.repeats, width=w, height=h,
-                               threads=self.threads, repeat_seconds=2.0, base_dir=base_dir,
+                               threads=self.threads, repeat_seconds=REPEAT_SECONDS, base_dir=base_dir,
                                reference_image=known[0] if known else None,
                                log=lambda line: self.log(f"{c.name}: {line}"))
         if known:
@@ -245,10 +246,12 @@ class Atlas:
                 warnings.simplefilter("ignore")
                 scene = lumen_cpp.load_scene(with_auto(doc, budget), base_dir=base_dir)
             ms, image, report = [], None, {}
-            for _ in range(self.repeats):
+            for _ in range(self.repeats):  # (as the chart's settings: up to REPEAT_SECONDS of them)
                 img, report = lumen_cpp.render(scene, report=True, seed=AUTO_SEED, **fixed)
                 ms.append(float(report["ms_total"]))
                 image = img if image is None else image
+                if sum(ms) >= REPEAT_SECONDS * 1e3:
+                    break
             err = chart.relative_rmse(image, rows.reference_image)
             points.append(AutoPoint(budget, statistics.median(ms), err, list(report.get("choices", []))))
             self.log(f"{c.name}: auto {budget:g}: {statistics.median(ms):.1f} ms, rel. RMSE {err:.3g}")
@@ -377,6 +380,7 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", default="docs/atlas", help="the folder to write (default docs/atlas)")
     p.add_argument("--quick", action="store_true", help="tiny renders, fewer values: seconds, for tests")
     p.add_argument("--scenes", default="scenes", help="the folder of the scenes charted (default: scenes)")
-    p.add_argument("--repeats", type=int, default=2, help="renders per setting, median kept (default 2)")
+    p.add_argument("--repeats", type=int, default=5,
+                   help="renders per setting (up to 2 s of them), median kept (default 5)")
     p.add_argument("--threads", type=int, help="render threads (default: the scenes'; 0: all cores)")
     p.set_defaults(run=run)
