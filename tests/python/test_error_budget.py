@@ -123,6 +123,38 @@ def test_a_light_too_dim_for_the_budget_is_skipped():
             assert 0.9 * dropped <= measured <= 2.5 * dropped, (measured, dropped)
 
 
+_M = {"m": {"model": "lambert", "kd": [0.5, 0.5, 0.5]}}
+_FLOOR = {"type": "rectangle", "material": "m", "transform": {"scale": 3, "rotate_deg": [-90, 0, 0]}}
+_CAM = {"eye": [0, 2, 4], "target": [0, 0, 0], "fov_deg": 50}
+DEGENERATE = {
+    "no lights, ambient": {"objects": [_FLOOR], "ambient": [0.2, 0.2, 0.2]},
+    "no lights, black": {"objects": [_FLOOR]},
+    "a lone sphere light": {"objects": [], "lights": [
+        {"type": "area", "shape": "sphere", "radiance": [5, 5, 5], "transform": {"scale": 0.3}}]},
+    "an emitter behind the camera": {"objects": [_FLOOR], "lights": [
+        {"type": "area", "shape": "rectangle", "radiance": [5, 5, 5], "transform": {"translate": [0, 2, 6]}}]},
+    "two lights of 1e-9 W/sr": {"objects": [_FLOOR], "lights": [
+        {"type": "point", "position": [0, 2, 0], "intensity": [1e-9] * 3},
+        {"type": "point", "position": [1, 2, 0], "intensity": [1e-9] * 3}]},
+    "a sphere light through the floor": {"objects": [_FLOOR], "lights": [
+        {"type": "area", "shape": "sphere", "radiance": [50, 50, 50], "transform": {"scale": 0.2}}]},
+}
+
+
+@pytest.mark.parametrize("name", sorted(DEGENERATE))
+@pytest.mark.filterwarnings("ignore:.*only emission will show")  # (the black scene's, expected)
+def test_auto_stays_finite_on_degenerate_scenes(name):
+    # Black images, lights that reach nothing, frames of a pixel: the measuring passes divide by
+    # the image's level and by their own sizes.
+    doc = {"camera": _CAM, "materials": _M, **DEGENERATE[name]}
+    for target in (0.5, 0.01, 1e-4):
+        for w, h in ((1, 1), (3, 2), (48, 32)):
+            img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True,
+                                           width=w, height=h)
+            assert img.shape == (h, w, 3) and np.isfinite(img).all(), (target, w, h)
+            assert np.isfinite(report["ms_budget"]) and chosen(report, "render.spp") >= 1
+
+
 def test_a_tighter_budget_gives_a_smaller_error(cornell_area_reference):
     doc = scene_doc("cornell_area.json")
     errors = []
