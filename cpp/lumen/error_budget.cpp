@@ -175,13 +175,24 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-static double spp_for(double e1, double beta, float budget) {  // (the aliasing alone)
-  return std::clamp(std::ceil(std::pow(e1 / double(budget), 1.0 / beta)), 1.0, 256.0);
-}
-
 bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget) {
   const double r14 = relative_rmse(one, four);
-  return spp_for(one_sample_error(r14, 0.5), 0.5, budget) > spp_for(one_sample_error(r14, 1.0), 1.0, budget) + 1.0;
+  Aliasing slowest, fastest;
+  slowest.e1 = one_sample_error(r14, 0.5), slowest.beta = 0.5;
+  fastest.e1 = one_sample_error(r14, 1.0), fastest.beta = 1.0;
+  return fewest_samples(slowest, budget) > fewest_samples(fastest, budget) + 1;
+}
+
+// The mean over the channels of an object's emitted radiance squared (0: it emits nothing).
+static double emission_squared(const Scene& scene, const Object& o) {
+  if (size_t(o.material) >= scene.materials.size()) return 0.0;
+  const rgb le = scene.materials[size_t(o.material)].emission;
+  return double(glm::dot(le, le)) / 3.0;
+}
+
+// The length of a sphere's outline in pixels, 2πρ.
+static double outline_px(const Object& sphere, const FrameTransforms& t) {
+  return 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(sphere, t)), 1e5);
 }
 
 double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square) {
@@ -189,12 +200,11 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
   const double half_w = 0.5 * scene.render.width, half_h = 0.5 * scene.render.height;
   double sum = 0.0;  // Σ ℓ·Le²
   for (const Object& o : scene.objects) {
-    const rgb le = scene.materials[size_t(o.material)].emission;
-    const double le2 = double(glm::dot(le, le)) / 3.0;
+    const double le2 = emission_squared(scene, o);
     if (!(le2 > 0.0)) continue;
     double outline = 0.0;
     if (!o.mesh) {
-      outline = 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
+      outline = outline_px(o, t);
     } else {
       const mat4 view_from_model = t.view_from_world * o.world_from_model;
       glm::dvec2 lo(half_w, half_h), hi(-half_w, -half_h);
@@ -252,15 +262,9 @@ std::string describe(const Aliasing& a, int spp) {
          (a.emitters > a.e1 ? format("; the emitters' outlines err by %.3g, as spp^-0.5)", a.emitters) : ")");
 }
 
-static rgb emitted_radiance(const Scene& scene, const Object& o) {
-  if (o.emitter_light < 0) return rgb(0.0f);
-  const auto* a = std::get_if<AreaLight>(&scene.lights[size_t(o.emitter_light)].model);
-  return a ? a->radiance : rgb(0.0f);
-}
-
 bool has_sphere(const Scene& scene, bool emitting) {
   for (const Object& o : scene.objects)
-    if (!o.mesh && (!emitting || glm::length(emitted_radiance(scene, o)) > 0.0f)) return true;
+    if (!o.mesh && (!emitting || emission_squared(scene, o) > 0.0)) return true;
   return false;
 }
 
@@ -272,9 +276,8 @@ void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, d
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
     if (o.mesh) continue;
-    outline[i] = 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(o, t)), 1e5);
-    const rgb le = emitted_radiance(scene, o);
-    const double le2 = double(glm::dot(le, le)) / 3.0;
+    outline[i] = outline_px(o, t);
+    const double le2 = emission_squared(scene, o);
     if (le2 > 0.0 && image_mean_square > 0.0) contrast[i] = std::max(1.0, std::sqrt(le2 / image_mean_square));
     weighted += outline[i] * std::cbrt(contrast[i] * contrast[i]);
   }

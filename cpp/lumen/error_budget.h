@@ -109,7 +109,7 @@ std::string describe(const Aliasing& a, int spp);
 // channels, needed only with an emitting sphere in view.
 void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
                          std::vector<std::string>& choices);
-// Whether the scene has a sphere (with `emitting`, one that is an area light's surface).
+// Whether the scene has a sphere (with `emitting`, one that emits: an area light's surface).
 bool has_sphere(const Scene& scene, bool emitting = false);
 
 // Whether any surface of the scene can shadow another: false when its surfaces are one sphere

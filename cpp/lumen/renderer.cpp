@@ -83,17 +83,20 @@ static FrameTransforms frame_transforms(const Scene& scene) {
           focal_length_px(scene.camera, rs.width, rs.height)};
 }
 
-// Under quality "auto", a pilot pass (a quarter of the resolution, only the adaptive lights'
-// pilots) measures each light's mean square over the frame for the frame proper.
+// Under quality "auto", a pilot pass (a quarter of the resolution, only the sampled lights'
+// pilots) measures each light's mean square and one-point variance over the frame.
 struct PilotPass {
   bool measuring = false;
   std::vector<double> mean_square, point_variance;  // per light: of its pilots' means, of one point
   double image_level = 0.0;  // the image's mean square over the sampled lights' count
+  // The level light l's error is measured against (PilotStats::level).
+  double level(size_t l) const { return std::max(mean_square[l], image_level); }
 };
 
-// Under the budget: whether area light l is sampled adaptively (error_budget.h). Not when it asks
-// for the closed form, nor when it is polygonal and unshadowed (the closed form is then exact).
-static bool samples_adaptively(const Light& l, const RenderSettings& rs, bool occluders) {
+// Under the budget: whether area light l is sampled by the budget's plan (error_budget.h), with
+// or without a pilot. Not when it asks for the closed form, nor when it is polygonal and
+// unshadowed (the closed form is then exact).
+static bool sampled_by_budget(const Light& l, const RenderSettings& rs, bool occluders) {
   const auto* a = std::get_if<AreaLight>(&l.model);
   if (!a || a->method == AreaLight::Method::exact) return false;
   return !(a->is_planar() && (!occluders || !l.casts_shadows || !rs.shadows));
@@ -142,15 +145,14 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     if (auto* a = std::get_if<AreaLight>(&shading.lights.back().model)) {
       if (rs.area_samples > 0) a->samples = rs.area_samples;
       if (budget && a->method == AreaLight::Method::sampled) a->method = AreaLight::Method::automatic;  // gives way
-      if (budget && samples_adaptively(l, rs, occluders)) {
+      if (budget && sampled_by_budget(l, rs, occluders)) {
         std::string choice;
         int emitter = -1;
         for (size_t o = 0; o < scene.objects.size(); ++o)
           if (scene.objects[o].emitter_light == int(index)) emitter = int(o);
         PilotStats measured;
         if (pilot_pass && !pilot_pass->measuring && index < pilot_pass->mean_square.size())
-          measured = {std::max(pilot_pass->mean_square[index], pilot_pass->image_level),
-                      pilot_pass->point_variance[index]};
+          measured = {pilot_pass->level(index), pilot_pass->point_variance[index]};
         const AreaLightPlan plan = plan_area_light(*a, geometry, emitter, rs.spp, rs.target_error, measured, choice);
         choices.push_back(l.where + ": " + choice);
         a->samples = plan.samples;
@@ -426,7 +428,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   const float fresnel = choose_fresnel(chosen, 0.4f * budget, choices);
   const bool occluders = anything_can_occlude(scene);
   int sampled = 0;  // lights sampled by the budget's plans (a pilot pass measures them first)
-  for (const Light& l : scene.lights) sampled += samples_adaptively(l, chosen.render, occluders) ? 1 : 0;
+  for (const Light& l : scene.lights) sampled += sampled_by_budget(l, chosen.render, occluders) ? 1 : 0;
   const bool sampled_lights = sampled > 0;
   const bool spheres = has_sphere(scene);
   // Lights that may be skipped: not area lights (their plans spend what they need), and not alone.
@@ -437,12 +439,13 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   const float norm = std::sqrt(0.55f * 0.55f + (spheres ? 0.45f * 0.45f : 0.0f) +
                                (sampled_lights ? 0.55f * 0.55f : 0.0f) + (skippable.empty() ? 0.0f : 0.3f * 0.3f));
   const float share = rest / norm;
+  const FrameTransforms transforms = frame_transforms(scene);  // (the copies' camera and size are the scene's)
   if (spheres) {
     // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
     double mean_square = 0.0;
     if (has_sphere(chosen, true))
       mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
-    choose_tessellation(chosen, frame_transforms(scene), 0.45f * share, mean_square, choices);
+    choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
   }
   // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples.
   const float pixels = 0.55f * share, lights = sampled_lights ? 0.55f * share : 0.0f;
@@ -455,7 +458,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
                               ? render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {}) : Image{};
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
-                                emitter_outline_error(chosen, frame_transforms(chosen), image_mean_square));
+                                emitter_outline_error(chosen, transforms, image_mean_square));
   }
   if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
   // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
@@ -470,7 +473,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     render_frame(q, nullptr, {}, nullptr, {}, &pilot);
     pilot.measuring = false;
     for (size_t l = 0; l < pilot.mean_square.size(); ++l) {
-      const double level = std::max(pilot.mean_square[l], pilot.image_level);
+      const double level = pilot.level(l);
       if (level > 0.0) noise = std::max(noise, pilot.point_variance[l] / level);
     }
   }

@@ -134,6 +134,7 @@ TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
   scene.render.width = scene.render.height = 200;
   scene.camera.eye = vec3(0.0f, 0.0f, 10.0f);
   scene.camera.target = vec3(0.0f);
+  scene.materials.resize(2);  // a lit one, and (as the loader makes) an area light's surface's
   scene.objects.resize(2);  // two spheres of radius 1 side by side
   scene.objects[0].sphere.center = vec3(-2.0f, 0.0f, 0.0f);
   scene.objects[1].sphere.center = vec3(2.0f, 0.0f, 0.0f);
@@ -149,6 +150,8 @@ TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
   a.shape = AreaLight::Shape::sphere;
   a.radiance = rgb(8.0f);
   scene.lights.push_back(Light{LightModel{a}, true});
+  scene.materials[1].emission = a.radiance;
+  scene.objects[1].material = 1;
   scene.objects[1].emitter_light = 0;
   choose_tessellation(scene, t, 0.01f, 1.0, choices);
   ASSERT_TRUE(scene.objects[1].tessellation_px.has_value());
