@@ -67,6 +67,7 @@ add_library(lumen_core STATIC
   cpp/lumen/lights/ies_profile.cpp
   cpp/lumen/material_loader.cpp
   cpp/lumen/mesh.cpp
+  cpp/lumen/mesh_topology.cpp
   cpp/lumen/obj_loader.cpp
   cpp/lumen/primitives.cpp
   cpp/lumen/rasterizer.cpp

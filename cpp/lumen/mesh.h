@@ -12,6 +12,9 @@ struct Mesh {
   std::vector<vec2> uvs;      // empty, or one per position
   std::vector<vec3> tangents; // empty, or one per position: dP/du, unit (anisotropic models)
   std::vector<uvec3> triangles;
+  // It bounds a solid (mesh_topology.h): seen from outside, its back faces are hidden. Set where
+  // the mesh is made, from encloses_volume().
+  bool closed = false;
 
   // Checks indices and finiteness; `where` names the source in the error message.
   void validate(const std::string& where) const;

@@ -43,13 +43,24 @@ size_t RasterSetup::triangle_count() const {
   return n;
 }
 
+// A triangle seen from behind: the eye (the origin of view space) on the back of its plane,
+// n · (0 - p0) < 0 with n = (p1 - p0) × (p2 - p0), by more than 1e-4 rad, so that no rounding
+// can take a face seen edge-on, or from the front, for one seen from behind.
+static bool faces_away(const ViewGeometry& g, uvec3 t) {
+  const vec3 p0 = g.position[t.x], n = glm::cross(g.position[t.y] - p0, g.position[t.z] - p0);
+  return glm::dot(n, p0) > 1e-4f * glm::length(n) * glm::length(p0);
+}
+
 void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const {
   out.triangles.clear();
   out.clipped.clear();
   out.pending_tile.clear();
   out.pending_id.clear();
+  const std::vector<uint8_t>& hides = g.object_hides_back_faces;
   for (size_t t = begin; t < end; ++t) {
     const uvec3 tri = g.triangles[t];
+    const uint32_t o = g.triangle_object[t];
+    if (o < hides.size() && hides[o] && faces_away(g, tri)) continue;  // back-face culling
     ClipVertex v[3] = {{g.clip[tri.x], {1, 0, 0}}, {g.clip[tri.y], {0, 1, 0}}, {g.clip[tri.z], {0, 0, 1}}};
     unsigned c0 = clip_outcode(v[0].clip), c1 = clip_outcode(v[1].clip), c2 = clip_outcode(v[2].clip);
     if (c0 & c1 & c2) continue;  // wholly outside one plane

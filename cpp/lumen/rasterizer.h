@@ -1,6 +1,7 @@
 // Triangle set-up, binning and rasterisation into a visibility buffer.
 //
-// Set-up: each triangle is clipped in homogeneous space (clipping.h), divided by w, and snapped
+// Set-up: the back faces of the objects that hide them (vertex_stage.h) are dropped; each other
+// triangle is clipped in homogeneous space (clipping.h), divided by w, and snapped
 // to a fixed-point grid of 1/256 pixel (sub-pixel precision, exact edge functions in 64-bit
 // integers). Degenerate triangles (zero area on that grid) produce nothing.
 // Binning: the screen is cut into kTileSize² tiles; each triangle is listed in the tiles its

@@ -15,6 +15,7 @@
 #include "json_reader.h"
 #include "light_loader.h"
 #include "material_loader.h"
+#include "mesh_topology.h"
 #include "obj_loader.h"
 #include "primitives.h"
 #include "transform.h"
@@ -209,6 +210,7 @@ struct Loader {
     auto it = mesh_cache.find(key);
     if (it != mesh_cache.end()) return it->second;
     auto mesh = std::make_shared<Mesh>(load_obj(key, source + ": " + f.path().substr(0, f.path().size() - 5)));
+    mesh->closed = encloses_volume(*mesh);
     mesh_cache[key] = mesh;
     return mesh;
   }
@@ -272,6 +274,7 @@ struct Loader {
       f.warn_unknown_keys({"type", "material", "transform", "two_sided", "name", "shading"}, scene.warnings);
       mesh = std::make_shared<Mesh>(type == "box" ? make_box() : make_rectangle());
     }
+    if (mesh && !f.has("file")) mesh->closed = encloses_volume(*mesh);  // (file_mesh's are set once)
     const Material& material = scene.materials[size_t(o.material)];
     if (mesh && material.needs_tangent && !material.tangent_world && mesh->tangents.empty()) {
       if (mesh->uvs.empty())

@@ -5,6 +5,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "mesh_topology.h"
 #include "parallel.h"
 #include "primitives.h"
 #include "transform.h"
@@ -19,7 +20,11 @@ int resolve_thread_count(int requested) {
 
 const Mesh& TessellationCache::sphere(int segments) {
   auto it = spheres_.find(segments);
-  if (it == spheres_.end()) it = spheres_.emplace(segments, make_uv_sphere(segments)).first;
+  if (it == spheres_.end()) {
+    Mesh m = make_uv_sphere(segments);
+    m.closed = encloses_volume(m);
+    it = spheres_.emplace(segments, std::move(m)).first;
+  }
   return it->second;
 }
 
@@ -82,6 +87,7 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
   g.triangle_object.resize(nt);
   g.object_first_triangle.clear();
   g.object_has_uvs.clear();
+  g.object_hides_back_faces.clear();
 
   // Work items of about 16k vertices, so that big meshes are split over the threads.
   struct Chunk { size_t object, begin, end, first_vertex, first_triangle; };
@@ -99,16 +105,19 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
   }
   g.object_first_triangle.push_back(t0);
 
+  std::vector<uint8_t> before_near(chunks.size(), 1);  // every vertex of the chunk in front of the near plane
   parallel_for(chunks.size(), threads, [&](size_t c, int) {
     const Chunk& ch = chunks[c];
     const Mesh& m = *objects[ch.object].mesh;
     const mat4 view_from_model = t.view_from_world * objects[ch.object].world_from_model;
     const mat3 normal_matrix = glm::transpose(glm::inverse(mat3(view_from_model)));
+    bool before = true;
     for (size_t i = ch.begin; i < std::min(ch.end, m.positions.size()); ++i) {
       vec4 p = view_from_model * vec4(m.positions[i], 1.0f);
       size_t k = ch.first_vertex + i;
       g.position[k] = vec3(p);
       g.clip[k] = t.clip_from_view * p;
+      before = before && g.clip[k].w + g.clip[k].z >= 0.0f;  // clipping.cpp's near plane
       if (!m.normals.empty()) {
         vec3 n = normal_matrix * m.normals[i];
         float len = glm::length(n);
@@ -131,7 +140,17 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
       g.triangles[ch.first_triangle + i] = tri;
       g.triangle_object[ch.first_triangle + i] = uint32_t(ch.object);
     }
+    before_near[c] = before;
   });
+  // A flattening transform would lay back faces on front ones: only those that keep a volume
+  // (the thinnest axis at least 1e-6 of the longest).
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const mat3 a(t.view_from_world * objects[i].world_from_model);
+    const float longest = std::max({glm::length(a[0]), glm::length(a[1]), glm::length(a[2])});
+    const bool solid = std::fabs(double(glm::determinant(a))) >= 1e-6 * std::pow(double(longest), 3.0);
+    g.object_hides_back_faces.push_back(objects[i].mesh->closed && solid);
+  }
+  for (size_t c = 0; c < chunks.size(); ++c) g.object_hides_back_faces[chunks[c].object] &= before_near[c];
 }
 
 }  // namespace lumen

@@ -19,6 +19,9 @@ struct ViewGeometry {
   std::vector<uint32_t> triangle_object;     // the scene object each triangle belongs to
   std::vector<size_t> object_first_triangle; // per object, and one past the last
   std::vector<uint8_t> object_has_uvs;       // per object: its mesh carries UVs
+  // Per object: its back faces are hidden this frame (a closed mesh, mesh_topology.h, wholly in
+  // front of the near plane, so that the eye is outside it and sees none of its inside).
+  std::vector<uint8_t> object_hides_back_faces;
   size_t vertex_count() const { return clip.size(); }
 };
 

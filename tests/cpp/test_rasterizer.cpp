@@ -5,14 +5,20 @@
 
 #include <cmath>
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
+#include "lumen/camera.h"
+#include "lumen/mesh_topology.h"
+#include "lumen/primitives.h"
 #include "lumen/rasterizer.h"
+#include "lumen/vertex_stage.h"
 
 using namespace lumen;
 using glm::dvec2;
@@ -685,4 +691,59 @@ TEST(Rasterizer, DeterministicAcrossThreadCounts) {
       first = false;
     });
   }
+}
+
+// --- back-face culling ------------------------------------------------------------------------
+
+// Solids seen from outside, from 24 random eyes: culling their back faces removes about half the
+// triangles and leaves every sample's visible surface as it was, except where a back face had
+// won a depth tie on the silhouette (it shares the front face's edge): the front face then shows.
+TEST(Rasterizer, CullingHiddenBackFacesKeepsTheVisibility) {
+  Mesh sphere = make_uv_sphere(48), box = make_box();
+  sphere.closed = encloses_volume(sphere), box.closed = encloses_volume(box);
+  const mat4 I(1.0f);
+  const std::vector<FrameObject> objects = {
+      {&sphere, I},
+      {&box, glm::rotate(glm::translate(I, vec3(2.2f, 0.3f, -0.4f)), 0.7f, glm::normalize(vec3(1, 2, 3)))},
+      {&sphere, glm::scale(glm::translate(I, vec3(-1.5f, 1.0f, 1.0f)), vec3(-0.5f, 0.8f, 0.6f))}};  // mirrored
+  const int W = 96, H = 80, spp = 4;
+  std::mt19937 rng(11);
+  std::normal_distribution<float> dir;
+  std::uniform_real_distribution<float> dist(4.0f, 9.0f);
+  size_t samples = 0, changed = 0;
+  for (int view = 0; view < 24; ++view) {
+    Camera c;
+    c.target = vec3(0.4f, 0.2f, 0.0f);
+    c.eye = c.target + glm::normalize(vec3(dir(rng), dir(rng), dir(rng))) * dist(rng);
+    const FrameTransforms t{view_from_world(c), clip_from_view(c, W, H), focal_length_px(c, W, H)};
+    ViewGeometry g;
+    run_vertex_stage(objects, t, 1, g);
+    ASSERT_EQ(g.object_hides_back_faces, (std::vector<uint8_t>{1, 1, 1})) << view;
+    ViewGeometry all = g;
+    all.object_hides_back_faces.assign(objects.size(), 0);
+    RasterSetup culled(g, W, H, 1), every(all, W, H, 1);
+    EXPECT_LT(culled.triangle_count(), 0.6 * double(every.triangle_count())) << view;
+    EXPECT_GT(culled.triangle_count(), 0.3 * double(every.triangle_count())) << view;
+    TileVisibility a, b;
+    for (size_t tile = 0; tile < culled.tile_count(); ++tile) {
+      rasterize_tile(culled, tile, spp, 5, a);
+      rasterize_tile(every, tile, spp, 5, b);
+      for (size_t k = 0; k < a.id.size(); ++k) {
+        ++samples;
+        const bool hit_a = a.id[k] != kNoTriangle, hit_b = b.id[k] != kNoTriangle;
+        ASSERT_EQ(hit_a, hit_b) << "view " << view << ": a sample lost or gained its surface";
+        if (!hit_a) continue;
+        const uint32_t ta = culled.triangle(a.id[k]).triangle, tb = every.triangle(b.id[k]).triangle;
+        if (ta == tb) continue;
+        ++changed;
+        const uvec3 back = g.triangles[tb];
+        const vec3 p0 = g.position[back.x];
+        EXPECT_GT(glm::dot(glm::cross(g.position[back.y] - p0, g.position[back.z] - p0), p0), 0.0f)
+            << "view " << view << ": a front face was replaced";
+        EXPECT_NEAR(a.depth[k], b.depth[k], 1e-6f * b.depth[k]) << "view " << view << ": not a tie";
+      }
+    }
+  }
+  EXPECT_LT(double(changed), 1e-3 * double(samples));
+  std::printf("culling: %zu of %zu samples changed surface (back faces that had won ties)\n", changed, samples);
 }
