@@ -101,8 +101,8 @@ Scene load_dict(const py::dict& d, const std::string& base_dir) {
 }
 
 py::array_t<float> to_numpy(lumen::Image&& image) {
-  auto* owned = new std::vector<float>(std::move(image.pixels));
-  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+  auto* owned = new lumen::PixelBuffer(std::move(image.pixels));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<lumen::PixelBuffer*>(p); });
   return py::array_t<float>({image.height, image.width, 3}, owned->data(), free_when_done);
 }
 

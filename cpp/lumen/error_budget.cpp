@@ -163,7 +163,7 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
   return gouraud ? ShadingMode::gouraud : ShadingMode::phong;
 }
 
-static double relative_rmse(const std::vector<float>& a, const std::vector<float>& ref) {
+static double relative_rmse(const PixelBuffer& a, const PixelBuffer& ref) {
   double diff = 0.0, sum = 0.0;
   for (size_t i = 0; i < std::min(a.size(), ref.size()); ++i) {
     const double d = double(a[i]) - double(ref[i]);
@@ -175,7 +175,7 @@ static double relative_rmse(const std::vector<float>& a, const std::vector<float
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget) {
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget) {
   const double r14 = relative_rmse(one, four);
   Aliasing slowest, fastest;
   slowest.e1 = one_sample_error(r14, 0.5), slowest.beta = 0.5;
@@ -230,8 +230,8 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
   return std::sqrt(sum / (12.0 * pixels * image_mean_square));
 }
 
-Aliasing measure_aliasing(const std::vector<float>& one, const std::vector<float>& four,
-                          const std::vector<float>& sixteen, double emitter_error) {
+Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
+                          const PixelBuffer& sixteen, double emitter_error) {
   Aliasing a;
   const double r14 = relative_rmse(one, four);
   if (!sixteen.empty()) {

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "light.h"
+#include "pixel_buffer.h"
 #include "scene.h"
 #include "vertex_stage.h"
 
@@ -77,7 +78,7 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // to 1.06 times). Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest:
 // when that asks at most one sample more than β = 1 would (sixteen_samples_needed() false),
 // taking it costs less than the 16-sample render, a whole frame's samples at one a pixel.
-bool sixteen_samples_needed(const std::vector<float>& one, const std::vector<float>& four, float budget);
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget);
 // The one-sample aliasing of the emitting surfaces' outlines, which a quarter of the area can miss
 // when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
 // by c − [c > ½], 1/12 in mean square, times the contrast Le² (mean over the channels) over the
@@ -91,8 +92,8 @@ struct Aliasing {
   double emitters = 0.0;        // the emitters' outlines' (emitter_outline_error), at rate ½
   double at(double spp) const { return std::max(e1 * std::pow(spp, -beta), emitters / std::sqrt(spp)); }
 };
-Aliasing measure_aliasing(const std::vector<float>& one, const std::vector<float>& four,
-                          const std::vector<float>& sixteen, double emitter_error);
+Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
+                          const PixelBuffer& sixteen, double emitter_error);
 // The fewest samples per pixel, 1 … 256, with at(spp)² + noise/spp ≤ budget² (noise: the area
 // lights' squared relative error at one sample a pixel; 0 without); 0 if even 256 do not.
 int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);

@@ -223,7 +223,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   Image image;
   image.width = rs.width;
   image.height = rs.height;
-  image.pixels.assign(size_t(rs.width) * size_t(rs.height) * 3, 0.0f);
+  image.pixels.resize(size_t(rs.width) * size_t(rs.height) * 3);  // (every tile writes its pixels)
   const size_t tiles = raster.tile_count();
   std::atomic<size_t> next{0}, done{0}, rays{0};
   std::atomic<bool> stop{false};

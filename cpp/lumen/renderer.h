@@ -9,13 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "pixel_buffer.h"
 #include "scene.h"
 
 namespace lumen {
 
 struct Image {
   int width = 0, height = 0;
-  std::vector<float> pixels;  // linear RGB, row 0 at the top: [(y * width + x) * 3 + c]
+  PixelBuffer pixels;  // linear RGB, row 0 at the top: [(y * width + x) * 3 + c]
 };
 
 struct RenderStats {

@@ -76,11 +76,11 @@ TEST(ErrorBudget, OnlyALoneConvexObjectNeedsNoShadowRays) {
 namespace {
 
 // An "image" whose relative RMSE against `ref` is `e` (a constant offset of e·RMS(ref)).
-std::vector<float> offset_by(const std::vector<float>& ref, double e) {
+PixelBuffer offset_by(const PixelBuffer& ref, double e) {
   double ms = 0.0;
   for (float v : ref) ms += double(v) * v;
   const float d = float(e * std::sqrt(ms / double(ref.size())));
-  std::vector<float> out(ref);
+  PixelBuffer out(ref);
   for (float& v : out) v += d;
   return out;
 }
@@ -88,11 +88,11 @@ std::vector<float> offset_by(const std::vector<float>& ref, double e) {
 }  // namespace
 
 TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
-  const std::vector<float> sixteen(300, 1.0f);
+  const PixelBuffer sixteen(300, 1.0f);
   // r₄₁₆ = 4^(-β)·r₁₄ with β = ¾: e₁ = r₁₄/√(1 + 4^(-1.5)), spp = ⌈(e₁/ε)^(4/3)⌉.
   const double r14 = 0.2, beta = 0.75;
-  const std::vector<float> four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
-  const std::vector<float> one = offset_by(four, r14);
+  const PixelBuffer four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
+  const PixelBuffer one = offset_by(four, r14);
   const Aliasing a = measure_aliasing(one, four, sixteen, 0.0);
   const double e1 = r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
   EXPECT_NEAR(a.beta, beta, 1e-3);
@@ -122,8 +122,8 @@ TEST(ErrorBudget, TheAreaLightsNoiseSharesTheBudgetWithTheAliasing) {
 }
 
 TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {
-  const std::vector<float> four(300, 1.0f);
-  const std::vector<float> one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
+  const PixelBuffer four(300, 1.0f);
+  const PixelBuffer one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
   EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f));  // 1 sample either way
   EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f));  // 3 (β = ½) against 2
   EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f));   // 20 against 5
