@@ -1,5 +1,6 @@
 #include "surface_reconstruction.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "ray_offset.h"
@@ -244,8 +245,10 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     int32_t record = -1;
   };
   Recent recent[64];
-  sc.simd_record.clear();
-  sc.simd_sample.clear();
+  sc.runs.clear();
+  if (sc.simd_sample.size() < max_samples) sc.simd_sample.resize(max_samples);
+  uint32_t* simd_sample = sc.simd_sample.data();
+  size_t simd_count = 0;
   FaceData face;
   for (int by = 0; by < h; by += 4)
     for (int bx = 0; bx < w; bx += 4)
@@ -265,8 +268,10 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
               }
             }
             if (r.record >= 0) {
-              sc.simd_record.push_back(uint32_t(r.record));
-              sc.simd_sample.push_back(k);
+              if (sc.runs.empty() || sc.runs.back().record != uint32_t(r.record))
+                sc.runs.push_back({uint32_t(r.record), uint32_t(simd_count), 0});
+              ++sc.runs.back().count;
+              simd_sample[simd_count++] = k;
               continue;
             }
             if (face.id != id) load_face(f, id, face);
@@ -279,14 +284,18 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
               ++count;
           }
 
-  // The SIMD path, face by face: their samples sorted by face (a counting sort, stable).
+  // The SIMD path, face by face: their samples sorted by face (a counting sort, stable, of the
+  // runs of samples on the same face).
   const size_t records = sc.faces.size();
   sc.face_start.assign(records + 1, 0);
-  for (uint32_t r : sc.simd_record) ++sc.face_start[r + 1];
+  for (const auto& run : sc.runs) sc.face_start[run.record + 1] += run.count;
   for (size_t r = 0; r < records; ++r) sc.face_start[r + 1] += sc.face_start[r];
-  sc.by_face.resize(sc.simd_sample.size());
+  sc.by_face.resize(simd_count);
   sc.fill.assign(sc.face_start.begin(), sc.face_start.end() - 1);
-  for (size_t i = 0; i < sc.simd_sample.size(); ++i) sc.by_face[sc.fill[sc.simd_record[i]]++] = sc.simd_sample[i];
+  for (const auto& run : sc.runs) {
+    std::copy_n(simd_sample + run.begin, run.count, sc.by_face.data() + sc.fill[run.record]);
+    sc.fill[run.record] += run.count;
+  }
   for (size_t m = 0; m < 3; ++m) {
     sc.keep[m].resize(max_samples);
     std::fill(sc.keep[m].begin(), sc.keep[m].begin() + batches[m].size(), 1u);

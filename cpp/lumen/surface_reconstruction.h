@@ -36,7 +36,11 @@ struct FaceRecord {
 
 struct ReconstructionScratch {
   std::vector<FaceRecord> faces;
-  std::vector<uint32_t> simd_sample, simd_record;  // the SIMD path's samples and their faces
+  std::vector<uint32_t> simd_sample;  // the SIMD path's samples, in the order met
+  struct Run {
+    uint32_t record, begin, count;  // simd_sample[begin, begin + count) are all on faces[record]
+  };
+  std::vector<Run> runs;
   std::vector<uint32_t> face_start, fill, by_face;  // the same samples sorted by face
   std::vector<uint32_t> keep[3];  // per BatchModel and sample: not on the back of a one-sided face
 };
