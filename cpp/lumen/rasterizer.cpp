@@ -151,11 +151,18 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     const vec2 d = (vec2(o) - vec2(kSubpixelScale / 2)) * footprint;
     return ivec2(kSubpixelScale / 2) + ivec2(glm::round(d));
   };
-  for (int y = 0; y < h; ++y)
+  for (int y = 0; y < h && centred; ++y)  // (the centre stays where any footprint shrinks to)
+    for (int x = 0; x < w; ++x) {
+      const size_t k = size_t(y) * w + x;
+      vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + kSubpixelScale / 2, (r.y0 + y) * kSubpixelScale + kSubpixelScale / 2);
+      vis.sample_x[k] = double(vis.position[k].x);
+      vis.sample_y[k] = double(vis.position[k].y);
+    }
+  for (int y = 0; y < h && !centred; ++y)
     for (int x = 0; x < w; ++x)
       for (int s = 0; s < spp; ++s) {
         const size_t k = (size_t(y) * w + x) * spp + s;
-        ivec2 o = centred ? ivec2(kSubpixelScale / 2) : sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        ivec2 o = sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
         if (!whole) o = shrunk(o);
         vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
         vis.sample_x[k] = double(vis.position[k].x);

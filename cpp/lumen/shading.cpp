@@ -1,5 +1,6 @@
 #include "shading.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iterator>
@@ -477,7 +478,14 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       for (size_t i = 0; i < b.size(); ++i) fog(b.sample[i], vec3(b.px[i], b.py[i], b.pz[i]));
   }
 
-  // Resolve: the box filter, the mean of the pixel's samples.
+  // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row).
+  static_assert(sizeof(rgb) == 3 * sizeof(float), "rgb is three packed floats");
+  if (spp == 1) {
+    for (int y = 0; y < h; ++y)
+      std::copy_n(&sc.radiance[size_t(y) * w].x, size_t(w) * 3,
+                  image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3);
+    return rays_traced;
+  }
   const float inv_spp = 1.0f / float(spp);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
