@@ -249,6 +249,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   if (sc.simd_sample.size() < max_samples) sc.simd_sample.resize(max_samples);
   uint32_t* simd_sample = sc.simd_sample.data();
   size_t simd_count = 0;
+  uint32_t run_id = kNoTriangle;  // the raster triangle of the last run's samples
   FaceData face;
   for (int by = 0; by < h; by += 4)
     for (int bx = 0; bx < w; bx += 4)
@@ -258,6 +259,11 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
             const uint32_t k = uint32_t((size_t(y) * w + x) * spp + s);
             const uint32_t id = vis.id[k];
             if (id == kNoTriangle) continue;
+            if (id == run_id) {  // the run goes on (the common case)
+              ++sc.runs.back().count;
+              simd_sample[simd_count++] = k;
+              continue;
+            }
             Recent& r = recent[id % std::size(recent)];
             if (r.id != id) {
               load_face(f, id, face);
@@ -272,8 +278,10 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
                 sc.runs.push_back({uint32_t(r.record), uint32_t(simd_count), 0});
               ++sc.runs.back().count;
               simd_sample[simd_count++] = k;
+              run_id = id;
               continue;
             }
+            run_id = kNoTriangle;  // (a sample of the other path ends the run)
             if (face.id != id) load_face(f, id, face);
             SurfaceSample& out = surfaces[count];
             reconstruct(f, vis, k, face, out);
