@@ -50,6 +50,8 @@ lumen_require(STB_FOUND libstb-dev "stb (PNG output)")
 find_package(OpenEXR CONFIG QUIET)  # 3.1 on Debian 12; the C++ API (Imf::OutputFile) is stable
 lumen_require(OpenEXR_FOUND libopenexr-dev "OpenEXR (EXR output)")
 find_package(Threads REQUIRED)
+find_package(TBB CONFIG QUIET)
+lumen_require(TBB_FOUND libtbb-dev "oneTBB (the worker threads)")
 message(STATUS "lumen_cpp: Embree ${embree_VERSION} (API ${LUMEN_EMBREE_MAJOR}), OpenEXR ${OpenEXR_VERSION}")
 
 # --- the core library: knows nothing of Python -------------------------------------------------
@@ -68,6 +70,7 @@ add_library(lumen_core STATIC
   cpp/lumen/material_loader.cpp
   cpp/lumen/mesh.cpp
   cpp/lumen/mesh_topology.cpp
+  cpp/lumen/parallel.cpp
   cpp/lumen/obj_loader.cpp
   cpp/lumen/primitives.cpp
   cpp/lumen/rasterizer.cpp
@@ -87,7 +90,7 @@ add_library(lumen_core STATIC
 target_include_directories(lumen_core PUBLIC cpp PRIVATE ${STB_INCLUDE_DIR})
 target_compile_definitions(lumen_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL
                            PRIVATE LUMEN_EMBREE_MAJOR=${LUMEN_EMBREE_MAJOR})
-target_link_libraries(lumen_core PUBLIC glm::glm Threads::Threads
+target_link_libraries(lumen_core PUBLIC glm::glm Threads::Threads TBB::tbb
                       PRIVATE embree nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
                               TinyGLTF::TinyGLTF OpenEXR::OpenEXR ${STB_LIBRARY})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -218,89 +217,62 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   }
   stats.ms_bvh = ms_since(t0);
 
-  // Tiles: rasterise, shade, resolve. Workers on their own threads; this thread reports progress.
+  // Tiles: rasterise, shade, resolve, on `workers` threads of which this one, which also reports
+  // progress between its tiles (the callback runs on the caller's thread, about every 50 ms).
   t0 = Clock::now();
   Image image;
   image.width = rs.width;
   image.height = rs.height;
   image.pixels.resize(size_t(rs.width) * size_t(rs.height) * 3);  // (every tile writes its pixels)
   const size_t tiles = raster.tile_count();
-  std::atomic<size_t> next{0}, done{0}, rays{0};
+  std::atomic<size_t> done{0}, rays{0};
   std::atomic<bool> stop{false};
-  std::atomic<int64_t> raster_ns{0}, shade_ns{0}, shadow_ns{0};
-  std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light
-  std::exception_ptr error;
-  std::mutex mutex;
-  std::condition_variable finished;
+  std::atomic<int64_t> raster_ns{0}, shade_ns{0};
   const int workers = int(std::min(size_t(threads), std::max<size_t>(tiles, 1)));  // (none idle on small frames)
-  int running = workers;
   if (cache->visibility.size() < size_t(workers)) cache->visibility.resize(size_t(workers));
   if (recorded) recorded->assign(size_t(workers), {});
   while (cache->scratch.size() < size_t(workers)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
-  auto worker = [&](int index) {
+  for (int i = 0; i < workers; ++i) {
+    ShadingScratch& scratch = *cache->scratch[size_t(i)];
+    scratch.shadow_ns = 0;
+    scratch.recorded = recorded ? &(*recorded)[size_t(i)] : nullptr;
+    scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
+  }
+  if (progress && !progress(0.0)) throw RenderCancelled();  // asked before any tile starts
+  const std::thread::id caller = std::this_thread::get_id();
+  auto reported = Clock::now();
+  bool cancelled = false;
+  parallel_for(tiles, workers, [&](size_t t, int index) {
+    if (stop) return;
     TileVisibility& vis = cache->visibility[size_t(index)];
     ShadingScratch& scratch = *cache->scratch[size_t(index)];
-    scratch.shadow_ns = 0;
-    scratch.recorded = recorded ? &(*recorded)[size_t(index)] : nullptr;
-    try {
-      for (size_t t; !stop && (t = next.fetch_add(1)) < tiles;) {
-        auto a = Clock::now();
-        rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
-        auto b = Clock::now();
-        rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
-        auto c = Clock::now();
-        raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
-        shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
-        ++done;
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      stop = true;
+    auto a = Clock::now();
+    rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
+    auto b = Clock::now();
+    rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
+    auto c = Clock::now();
+    raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+    shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
+    ++done;
+    if (progress && std::this_thread::get_id() == caller && c - reported >= std::chrono::milliseconds(50)) {
+      reported = c;
+      if (!progress(double(done) / double(tiles))) cancelled = true, stop = true;  // (a throw stops the loop)
     }
+  });
+  if (cancelled) throw RenderCancelled();
+  int64_t shadow_ns = 0;
+  std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light
+  for (int i = 0; i < workers; ++i) {
+    ShadingScratch& scratch = *cache->scratch[size_t(i)];
     shadow_ns += scratch.shadow_ns;
-    if (pilot_pass && pilot_pass->measuring) {
-      std::lock_guard<std::mutex> lock(mutex);
-      pilot_sums.resize(scene.lights.size(), 0.0), pilot_variances.resize(scene.lights.size(), 0.0);
-      pilot_counts.resize(scene.lights.size(), 0.0);
-      for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l) {
-        pilot_sums[l] += scratch.pilot_square_sum[l], pilot_variances[l] += scratch.pilot_variance_sum[l];
-        pilot_counts[l] += scratch.pilot_count[l];
-      }
-      scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    if (--running == 0) finished.notify_all();
-  };
-  if (progress && !progress(0.0)) throw RenderCancelled();  // asked before any tile starts
-  std::vector<std::thread> pool;
-  for (int i = 0; i < workers; ++i) pool.emplace_back(worker, i);
-  bool cancelled = false;
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (running > 0) {
-      finished.wait_for(lock, std::chrono::milliseconds(50));
-      if (progress && running > 0 && !cancelled) {
-        lock.unlock();
-        bool go_on = true;
-        try {
-          go_on = progress(double(done) / double(tiles));
-        } catch (...) {
-          std::lock_guard<std::mutex> guard(mutex);
-          if (!error) error = std::current_exception();
-          go_on = false;
-        }
-        lock.lock();
-        if (!go_on) {
-          cancelled = true;
-          stop = true;
-        }
-      }
+    if (!(pilot_pass && pilot_pass->measuring)) continue;
+    pilot_sums.resize(scene.lights.size(), 0.0), pilot_variances.resize(scene.lights.size(), 0.0);
+    pilot_counts.resize(scene.lights.size(), 0.0);
+    for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l) {
+      pilot_sums[l] += scratch.pilot_square_sum[l], pilot_variances[l] += scratch.pilot_variance_sum[l];
+      pilot_counts[l] += scratch.pilot_count[l];
     }
   }
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-  if (cancelled) throw RenderCancelled();
   if (progress) progress(1.0);
 
   stats.ms_tiles = ms_since(t0);
