@@ -159,15 +159,18 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
       vis.sample_y[k] = double(vis.position[k].y);
     }
   for (int y = 0; y < h && !centred; ++y)
-    for (int x = 0; x < w; ++x)
+    for (int x = 0; x < w; ++x) {
+      const size_t first = (size_t(y) * w + x) * spp;
+      sample_offsets(r.x0 + x, r.y0 + y, spp, seed, vis.position.data() + first);
       for (int s = 0; s < spp; ++s) {
-        const size_t k = (size_t(y) * w + x) * spp + s;
-        ivec2 o = sample_offset(r.x0 + x, r.y0 + y, s, spp, seed);
+        const size_t k = first + s;
+        ivec2 o = vis.position[k];
         if (!whole) o = shrunk(o);
         vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
         vis.sample_x[k] = double(vis.position[k].x);
         vis.sample_y[k] = double(vis.position[k].y);
       }
+    }
 
   setup.for_each_in_tile(tile, [&](uint32_t id, const RasterTriangle& t) {
     // Edge k, opposite vertex k, gives vertex k's (unnormalised) barycentric (rasterizer.h).

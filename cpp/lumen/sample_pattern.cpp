@@ -30,12 +30,15 @@ static unsigned pixel_hash(int px, int py, uint64_t seed) {
   return unsigned(h);
 }
 
-vec2 stratified_sample(int s, int n, uint32_t p) {
-  if (n <= 1) return vec2(hash_to_unit(0u, p * 0xa399d265u), hash_to_unit(0u, p * 0x711ad6a5u));
-  // m x k cells with m·k = n, as square as the divisors of n allow.
+// m x k cells with m·k = n, as square as the divisors of n allow.
+static int cell_columns(int n) {
   int m = int(std::sqrt(double(n)));
   while (n % m != 0) --m;
-  int k = n / m;
+  return m;
+}
+
+// Point s of the pattern p of n = m·k points.
+static vec2 stratified_point(int s, int m, int k, uint32_t p) {
   int sx = int(permute(unsigned(s % m), unsigned(m), p * 0xa511e9b3u));
   int sy = int(permute(unsigned(s / m), unsigned(k), p * 0x63d83595u));
   float jx = hash_to_unit(unsigned(s), p * 0xa399d265u);
@@ -44,15 +47,35 @@ vec2 stratified_sample(int s, int n, uint32_t p) {
               (float(s / m) + (float(sx) + jy) / float(m)) / float(k));
 }
 
+vec2 stratified_sample(int s, int n, uint32_t p) {
+  if (n <= 1) return vec2(hash_to_unit(0u, p * 0xa399d265u), hash_to_unit(0u, p * 0x711ad6a5u));
+  const int m = cell_columns(n);
+  return stratified_point(s, m, n / m, p);
+}
+
 uint32_t pattern_hash(int px, int py, int s, uint64_t seed) {
   return pixel_hash(px, py, seed ^ (uint64_t(uint32_t(s)) * 0xd1b54a32d192ed03ull));
 }
 
+static int to_fixed(float x) { return std::min(kSubpixelScale - 1, int(x * kSubpixelScale)); }
+
 ivec2 sample_offset(int px, int py, int s, int spp, uint64_t seed) {
   if (spp <= 1) return ivec2(kSubpixelScale / 2);
   vec2 u = stratified_sample(s, spp, pixel_hash(px, py, seed));
-  auto to_fixed = [](float x) { return std::min(kSubpixelScale - 1, int(x * kSubpixelScale)); };
   return ivec2(to_fixed(u.x), to_fixed(u.y));
+}
+
+void sample_offsets(int px, int py, int spp, uint64_t seed, ivec2* out) {
+  if (spp <= 1) {
+    out[0] = ivec2(kSubpixelScale / 2);
+    return;
+  }
+  const uint32_t p = pixel_hash(px, py, seed);
+  const int m = cell_columns(spp), k = spp / m;
+  for (int s = 0; s < spp; ++s) {
+    const vec2 u = stratified_point(s, m, k, p);
+    out[s] = ivec2(to_fixed(u.x), to_fixed(u.y));
+  }
 }
 
 }  // namespace lumen

@@ -11,6 +11,8 @@ inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
 
 // Offset of sample s of `spp` inside pixel (px, py), in subpixel units, each in [0, 256).
 ivec2 sample_offset(int px, int py, int s, int spp, uint64_t seed);
+// The offsets of all `spp` samples of the pixel, into out[0, spp) (the pixel's hash once).
+void sample_offsets(int px, int py, int spp, uint64_t seed, ivec2* out);
 
 // Point s of an n-point correlated multi-jittered pattern in [0, 1)², shuffled by `pattern`.
 vec2 stratified_sample(int s, int n, uint32_t pattern);

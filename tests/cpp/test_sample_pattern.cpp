@@ -180,3 +180,14 @@ TEST(SamplePattern, MeanNearTheCentre) {
     }
   }
 }
+
+// A pixel's offsets at once are each sample's own, for every count from 1 to 64.
+TEST(SamplePattern, AllOffsetsOfAPixelAtOnce) {
+  for (int spp = 1; spp <= 64; ++spp)
+    for (int px : {0, 5, 1023})
+      for (uint64_t seed : {0ull, 3ull, 1ull << 40}) {
+        std::vector<ivec2> all(static_cast<size_t>(spp));
+        sample_offsets(px, 7, spp, seed, all.data());
+        EXPECT_EQ(all, pattern(px, 7, spp, seed)) << spp << " " << px << " " << seed;
+      }
+}
