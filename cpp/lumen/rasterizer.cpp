@@ -158,10 +158,10 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
       vis.sample_x[k] = double(vis.position[k].x);
       vis.sample_y[k] = double(vis.position[k].y);
     }
-  for (int y = 0; y < h && !centred; ++y)
+  for (int y = 0; y < h && !centred; ++y) {
+    sample_offsets_row(r.x0, r.y0 + y, w, spp, seed, vis.position.data() + size_t(y) * w * spp);
     for (int x = 0; x < w; ++x) {
       const size_t first = (size_t(y) * w + x) * spp;
-      sample_offsets(r.x0 + x, r.y0 + y, spp, seed, vis.position.data() + first);
       for (int s = 0; s < spp; ++s) {
         const size_t k = first + s;
         ivec2 o = vis.position[k];
@@ -171,6 +171,7 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
         vis.sample_y[k] = double(vis.position[k].y);
       }
     }
+  }
 
   setup.for_each_in_tile(tile, [&](uint32_t id, const RasterTriangle& t) {
     // Edge k, opposite vertex k, gives vertex k's (unnormalised) barycentric (rasterizer.h).

@@ -1,5 +1,6 @@
 #include "sample_pattern.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lumen {
@@ -15,6 +16,16 @@ static unsigned permute(unsigned i, unsigned l, unsigned p) {
     i &= w; i ^= i >> 5;
   } while (i >= l);
   return (i + p) % l;
+}
+
+// permute() when l is a power of two, w = l - 1: its loop runs once (every i & w, and i ^ i >> 5
+// after it, is below l) and (i + p) % l is (i + p) & w. Without the loop, a SIMD loop can take it.
+static inline unsigned permute_pow2(unsigned i, unsigned w, unsigned p) {
+  i ^= p; i *= 0xe170893du; i ^= p >> 16; i ^= (i & w) >> 4; i ^= p >> 8; i *= 0x0929eb3fu;
+  i ^= p >> 23; i ^= (i & w) >> 1; i *= 1u | p >> 27; i *= 0x6935fa69u; i ^= (i & w) >> 11;
+  i *= 0x74dcb303u; i ^= (i & w) >> 2; i *= 0x9e501cc3u; i ^= (i & w) >> 2; i *= 0xc860a3dfu;
+  i &= w; i ^= i >> 5;
+  return (i + p) & w;
 }
 
 // Kensler's hash to [0, 1) (his Listing 2).
@@ -65,16 +76,47 @@ ivec2 sample_offset(int px, int py, int s, int spp, uint64_t seed) {
   return ivec2(to_fixed(u.x), to_fixed(u.y));
 }
 
-void sample_offsets(int px, int py, int spp, uint64_t seed, ivec2* out) {
+void sample_offsets_row(int x0, int y, int count, int spp, uint64_t seed, ivec2* out) {
   if (spp <= 1) {
-    out[0] = ivec2(kSubpixelScale / 2);
+    for (int j = 0; j < count; ++j) out[j] = ivec2(kSubpixelScale / 2);
     return;
   }
-  const uint32_t p = pixel_hash(px, py, seed);
   const int m = cell_columns(spp), k = spp / m;
-  for (int s = 0; s < spp; ++s) {
-    const vec2 u = stratified_point(s, m, k, p);
-    out[s] = ivec2(to_fixed(u.x), to_fixed(u.y));
+  if ((m & (m - 1)) != 0 || (k & (k - 1)) != 0) {  // cells of other counts: point by point
+    for (int j = 0; j < count; ++j) {
+      const uint32_t p = pixel_hash(x0 + j, y, seed);
+      for (int s = 0; s < spp; ++s) {
+        const vec2 u = stratified_point(s, m, k, p);
+        out[j * spp + s] = ivec2(to_fixed(u.x), to_fixed(u.y));
+      }
+    }
+    return;
+  }
+  // Powers of two: stratified_point() with permute_pow2(), as one loop over the row's samples.
+  int bits = 0;
+  while ((1 << bits) < spp) ++bits;
+  const unsigned wm = unsigned(m - 1), wk = unsigned(k - 1);
+  int mbits = 0;
+  while ((1 << mbits) < m) ++mbits;
+  const float fm = float(m), fk = float(k);
+  constexpr int kChunk = 64;  // pixels whose hashes are taken at once
+  uint32_t hash[kChunk];
+  for (int j0 = 0; j0 < count; j0 += kChunk) {
+    const int n = std::min(kChunk, count - j0);
+    for (int j = 0; j < n; ++j) hash[j] = pixel_hash(x0 + j0 + j, y, seed);
+    int32_t* o = &out[size_t(j0) * size_t(spp)].x;
+#pragma GCC ivdep
+    for (int i = 0; i < n * spp; ++i) {
+      const uint32_t p = hash[i >> bits];
+      const unsigned s = unsigned(i) & unsigned(spp - 1);
+      const int sx = int(permute_pow2(s & wm, wm, p * 0xa511e9b3u));
+      const int sy = int(permute_pow2(s >> mbits, wk, p * 0x63d83595u));
+      const float jx = hash_to_unit(s, p * 0xa399d265u);
+      const float jy = hash_to_unit(s, p * 0x711ad6a5u);
+      const float ux = (float(s & wm) + (float(sy) + jx) / fk) / fm;
+      const float uy = (float(s >> mbits) + (float(sx) + jy) / fm) / fk;
+      o[2 * i] = to_fixed(ux), o[2 * i + 1] = to_fixed(uy);
+    }
   }
 }
 

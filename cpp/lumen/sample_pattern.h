@@ -11,8 +11,9 @@ inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
 
 // Offset of sample s of `spp` inside pixel (px, py), in subpixel units, each in [0, 256).
 ivec2 sample_offset(int px, int py, int s, int spp, uint64_t seed);
-// The offsets of all `spp` samples of the pixel, into out[0, spp) (the pixel's hash once).
-void sample_offsets(int px, int py, int spp, uint64_t seed, ivec2* out);
+// sample_offset() of every sample of pixels (x0, y) .. (x0 + count - 1, y), into
+// out[j·spp + s]: the pixels' hashes once, and for powers of two one SIMD loop.
+void sample_offsets_row(int x0, int y, int count, int spp, uint64_t seed, ivec2* out);
 
 // Point s of an n-point correlated multi-jittered pattern in [0, 1)², shuffled by `pattern`.
 vec2 stratified_sample(int s, int n, uint32_t pattern);

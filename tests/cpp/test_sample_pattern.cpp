@@ -181,13 +181,18 @@ TEST(SamplePattern, MeanNearTheCentre) {
   }
 }
 
-// A pixel's offsets at once are each sample's own, for every count from 1 to 64.
-TEST(SamplePattern, AllOffsetsOfAPixelAtOnce) {
+// A row's offsets at once are each sample's own, for every count from 1 to 64 (powers of two
+// take their own SIMD loop), rows longer than the loop's chunk of pixels included.
+TEST(SamplePattern, AllOffsetsOfARowAtOnce) {
   for (int spp = 1; spp <= 64; ++spp)
-    for (int px : {0, 5, 1023})
+    for (int x0 : {0, 5, 1000})
       for (uint64_t seed : {0ull, 3ull, 1ull << 40}) {
-        std::vector<ivec2> all(static_cast<size_t>(spp));
-        sample_offsets(px, 7, spp, seed, all.data());
-        EXPECT_EQ(all, pattern(px, 7, spp, seed)) << spp << " " << px << " " << seed;
+        const int count = 70;
+        std::vector<ivec2> row(static_cast<size_t>(count * spp));
+        sample_offsets_row(x0, 7, count, spp, seed, row.data());
+        for (int j = 0; j < count; ++j)
+          for (int s = 0; s < spp; ++s)
+            ASSERT_EQ(row[size_t(j * spp + s)], sample_offset(x0 + j, 7, s, spp, seed))
+                << "spp " << spp << ", pixel " << x0 + j << ", sample " << s << ", seed " << seed;
       }
 }
