@@ -484,20 +484,23 @@ ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {
   render_frame(scene, &stats, {}, &recorded, {});
   ShadowRayRate rate;
   rate.threads = stats.threads;
-  for (const auto& r : recorded) rate.rays += r.size();
+  std::vector<ShadowRay> rays;  // (a worker's rays are those of the tiles it took: unequal counts)
+  for (const auto& r : recorded) rays.insert(rays.end(), r.begin(), r.end());
+  rate.rays = rays.size();
   std::unique_lock<std::mutex> lock;
   const std::shared_ptr<RenderCache> cache = acquire_cache(scene, lock);
   if (rate.rays == 0) return rate;
   if (!cache->tracer) throw std::runtime_error("replay_shadow_rays: another render of this scene holds its BVH");
   const ShadowRayTracer& tracer = *cache->tracer;
-  std::vector<std::vector<uint8_t>> visible(recorded.size());
-  for (size_t t = 0; t < recorded.size(); ++t) visible[t].resize(recorded[t].size());
+  std::vector<uint8_t> visible(rays.size());
+  const size_t threads = size_t(std::max(1, stats.threads));
+  const size_t run = (rays.size() / threads + 15) / 16 * 16;  // (whole packets)
   for (int k = 0; k < std::max(1, repeats); ++k) {
     const auto t0 = Clock::now();
-    std::vector<std::thread> pool;
-    for (size_t t = 0; t < recorded.size(); ++t)
-      pool.emplace_back([&, t] { tracer.trace(recorded[t].data(), recorded[t].size(), visible[t].data()); });
-    for (auto& th : pool) th.join();
+    parallel_for(threads, int(threads), [&](size_t t, int) {
+      const size_t begin = std::min(rays.size(), t * run), end = t + 1 == threads ? rays.size() : std::min(rays.size(), begin + run);
+      tracer.trace(rays.data() + begin, end - begin, visible.data() + begin);
+    });
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     rate.seconds = k == 0 ? s : std::min(rate.seconds, s);
   }

@@ -39,7 +39,8 @@ Image render(const Scene& scene, RenderStats* stats = nullptr, const ProgressFn&
 // Embree's own rate on a frame's shadow rays, for the bench to compare the render's with: the
 // frame is rendered once, recording every shadow ray it traces, then those rays alone are traced
 // again through the same BVH and ShadowRayTracer::trace (rtcOccluded16 on 16 consecutive rays,
-// the frame's 4x4-pixel blocks), each thread its own rays, `repeats` times.
+// the frame's 4x4-pixel blocks), in the order traced, shared out in equal runs among the
+// render's threads, `repeats` times.
 struct ShadowRayRate {
   size_t rays = 0;
   double seconds = 0;  // the fastest repeat, wall clock
