@@ -13,7 +13,7 @@ struct Mesh {
   std::vector<vec3> tangents; // empty, or one per position: dP/du, unit (anisotropic models)
   std::vector<uvec3> triangles;
   // It bounds a solid (mesh_topology.h): seen from outside, its back faces are hidden. Set where
-  // the mesh is made, from encloses_volume().
+  // the mesh is made: by the loaders from encloses_volume(), by the primitives that are.
   bool closed = false;
 
   // Checks indices and finiteness; `where` names the source in the error message.

@@ -274,7 +274,7 @@ struct Loader {
       f.warn_unknown_keys({"type", "material", "transform", "two_sided", "name", "shading"}, scene.warnings);
       mesh = std::make_shared<Mesh>(type == "box" ? make_box() : make_rectangle());
     }
-    if (mesh && !f.has("file")) mesh->closed = encloses_volume(*mesh);  // (file_mesh's are set once)
+    if (type == "mesh" && !f.has("file")) mesh->closed = encloses_volume(*mesh);  // (file_mesh's are set once)
     const Material& material = scene.materials[size_t(o.material)];
     if (mesh && material.needs_tangent && !material.tangent_world && mesh->tangents.empty()) {
       if (mesh->uvs.empty())

@@ -5,7 +5,6 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "mesh_topology.h"
 #include "parallel.h"
 #include "primitives.h"
 #include "transform.h"
@@ -20,11 +19,7 @@ int resolve_thread_count(int requested) {
 
 const Mesh& TessellationCache::sphere(int segments) {
   auto it = spheres_.find(segments);
-  if (it == spheres_.end()) {
-    Mesh m = make_uv_sphere(segments);
-    m.closed = encloses_volume(m);
-    it = spheres_.emplace(segments, std::move(m)).first;
-  }
+  if (it == spheres_.end()) it = spheres_.emplace(segments, make_uv_sphere(segments)).first;
   return it->second;
 }
 

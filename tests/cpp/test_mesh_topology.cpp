@@ -35,8 +35,11 @@ Mesh inside_out(Mesh m) {
 }  // namespace
 
 TEST(MeshTopology, SolidsAreClosed) {
-  EXPECT_TRUE(encloses_volume(make_box()));                  // its corners repeated per face
-  for (int n : {16, 24, 256}) EXPECT_TRUE(encloses_volume(make_uv_sphere(n))) << n;  // seam, poles
+  // The primitives that say so (Mesh::closed), found to be by the test itself.
+  EXPECT_TRUE(make_box().closed && encloses_volume(make_box()));  // its corners repeated per face
+  for (int n : {16, 24, 256})
+    EXPECT_TRUE(make_uv_sphere(n).closed && encloses_volume(make_uv_sphere(n))) << n;  // seam, poles
+  EXPECT_FALSE(make_rectangle().closed);
   EXPECT_TRUE(encloses_volume(joined(make_box(), moved(make_uv_sphere(32), vec3(5, 0, 0)))));
   // Far from the origin, and small: the welding follows the mesh's own extent.
   EXPECT_TRUE(encloses_volume(moved(make_uv_sphere(32), vec3(1e4f, -3e3f, 2e4f))));
@@ -73,6 +76,16 @@ TEST(MeshTopology, OpenOrInsideOutIsNot) {
   Mesh twice = make_box();
   twice.triangles.push_back(twice.triangles[0]);
   EXPECT_FALSE(encloses_volume(twice));
+}
+
+// Cutting a sphere open (one triangle, or a ring of them, gone) is seen.
+TEST(MeshTopology, CutSpheresAreNot) {
+  Mesh one = make_uv_sphere(32);
+  one.triangles.erase(one.triangles.begin() + 100);
+  EXPECT_FALSE(encloses_volume(one));
+  Mesh cap = make_uv_sphere(32);  // the top pole's fan removed
+  cap.triangles.erase(cap.triangles.begin(), cap.triangles.begin() + 32);
+  EXPECT_FALSE(encloses_volume(cap));
 }
 
 // The shared test models: spot (a closed genus-0 cow) and fandisk are solids; the bunny (holes
