@@ -49,6 +49,7 @@ bool encloses_volume(const Mesh& m) {
     const uvec3 w(id[t.x], id[t.y], id[t.z]);
     if (w.x != w.y && w.y != w.z && w.z != w.x) faces.push_back(w);
   }
+  if (faces.size() < 4) return false;  // (a tetrahedron is the least solid)
   std::vector<uint32_t> start(nv + 1, 0), to(faces.size() * 3);
   for (const uvec3& f : faces)
     for (int k = 0; k < 3; ++k) ++start[f[k] + 1];

@@ -72,6 +72,11 @@ TEST(MeshTopology, OpenOrInsideOutIsNot) {
   EXPECT_FALSE(encloses_volume(pillow));
   // Two boxes sharing a face: its edges belong to four triangles (not a manifold).
   EXPECT_FALSE(encloses_volume(joined(make_box(), moved(make_box(), vec3(2, 0, 0)))));
+  // Nothing left once welded: every triangle has two vertices 1e-8 apart on a mesh 1 wide.
+  Mesh collapsed;
+  collapsed.positions = {vec3(0.0f), vec3(1e-8f, 0.0f, 0.0f), vec3(1.0f, 0.0f, 0.0f), vec3(1.0f, 1e-8f, 0.0f)};
+  collapsed.triangles = {{0, 1, 2}, {2, 3, 0}, {1, 0, 3}, {3, 2, 0}};
+  EXPECT_FALSE(encloses_volume(collapsed));
   // A face given twice.
   Mesh twice = make_box();
   twice.triangles.push_back(twice.triangles[0]);
