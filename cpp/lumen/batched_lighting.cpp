@@ -161,13 +161,31 @@ void light_batch(SampleBatch& b, const ViewLight& light) {
   }
   if (b.model != BatchModel::lambert) {
     // lobe^n (power.h): squaring in double, every sample through the same bits of n.
-    int32_t largest = 0;
+    int32_t largest = 0, smallest = count > 0 ? b.integer_n[0] : 0;
     bool integer = true;
     for (size_t i = 0; i < count; ++i) {
       largest = std::max(largest, b.integer_n[i]);
+      smallest = std::min(smallest, b.integer_n[i]);
       integer = integer && b.integer_n[i] >= 0;
     }
-    if (integer) {
+    if (integer && smallest == largest) {
+      // One n for the whole batch (one material, or several alike): its bits are the same for
+      // every sample, so each step is a plain product, and the first 1·base is base itself.
+      double *base = b.base.data(), *pw = b.power.data();
+      for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]);
+      bool first = true;
+      for (int bit = 0; (largest >> bit) != 0; ++bit) {
+        if ((largest >> bit) & 1) {
+#pragma GCC ivdep
+          for (size_t i = 0; i < count; ++i) pw[i] = first ? base[i] : pw[i] * base[i];
+          first = false;
+        }
+        if ((largest >> (bit + 1)) == 0) break;  // (the last square is not used)
+#pragma GCC ivdep
+        for (size_t i = 0; i < count; ++i) base[i] = base[i] * base[i];
+      }
+      for (size_t i = 0; i < count; ++i) lobe[i] = largest == 0 ? 1.0f : float(pw[i]);
+    } else if (integer) {
       double *base = b.base.data(), *pw = b.power.data();
       const int32_t* m = b.integer_n.data();
       for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]), pw[i] = 1.0;
