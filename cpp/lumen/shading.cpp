@@ -199,7 +199,7 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
   float *dx = rays.dx.data(), *dy = rays.dy.data(), *dz = rays.dz.data(), *tfar = rays.tfar.data();
 #pragma GCC ivdep
   for (size_t i = 0; i < count; ++i) {
-    const bool lit = cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f;
+    const bool lit = (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);  // (| : no branch in the loop)
     const bool toward = gx[i] * Lx[i] + gy[i] * Ly[i] + gz[i] * Lz[i] >= 0.0f;  // the side facing the light
     const float s0 = toward ? gx[i] : -gx[i], s1 = toward ? gy[i] : -gy[i], s2 = toward ? gz[i] : -gz[i];
     const float o0 = offset_ray_coordinate(sx[i], s0), o1 = offset_ray_coordinate(sy[i], s1),
@@ -208,9 +208,9 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
     const float d = std::sqrt(t0 * t0 + t1 * t1 + t2 * t2);
     const bool away = d > 0.0f;
     ox[i] = o0, oy[i] = o1, oz[i] = o2;
-    dx[i] = directional || !away ? Lx[i] : t0 / d;
-    dy[i] = directional || !away ? Ly[i] : t1 / d;
-    dz[i] = directional || !away ? Lz[i] : t2 / d;
+    dx[i] = directional | !away ? Lx[i] : t0 / d;
+    dy[i] = directional | !away ? Ly[i] : t1 / d;
+    dz[i] = directional | !away ? Lz[i] : t2 / d;
     const float t = directional ? dist[i] : d * (1.0f - 1e-5f);
     tfar[i] = lit ? t : -1.0f;
   }
@@ -452,14 +452,23 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         auto t0 = std::chrono::steady_clock::now();
         f.tracer->trace(sc.batch_rays, b.size());
         sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
-        for (size_t i = 0; i < b.size(); ++i) rays_traced += cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f;
+        for (size_t i = 0; i < b.size(); ++i) rays_traced += (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);
         reached = sc.batch_rays.tfar.data();
       }
-      // (adding 0 where nothing is reflected or the light is occluded: the same as not adding)
+      // (adding 0 where nothing is reflected or the light is occluded: the same as not adding;
+      // | and &, not || and &&, so that the loop has no branch)
+      if (reached) {
 #pragma GCC ivdep
-      for (size_t i = 0; i < b.size(); ++i) {
-        const bool lit = (cr[i] > 0.0f || cg[i] > 0.0f || cb[i] > 0.0f) && (!reached || reached[i] >= 0.0f);
-        rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
+        for (size_t i = 0; i < b.size(); ++i) {
+          const bool lit = ((cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f)) & (reached[i] >= 0.0f);
+          rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
+        }
+      } else {
+#pragma GCC ivdep
+        for (size_t i = 0; i < b.size(); ++i) {
+          const bool lit = (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);
+          rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
+        }
       }
     }
     for (size_t si = 0; si < count; ++si)

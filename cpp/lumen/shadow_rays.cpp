@@ -202,7 +202,7 @@ void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
     for (size_t i = 0; i < 16; ++i) {
       const size_t r = base + std::min(i, n - 1);
       valid[i] = i < n && rays.tfar[r] >= 0.0f ? -1 : 0;
-      any = any || valid[i];
+      any = any | (valid[i] != 0);
       packet.org_x[i] = rays.ox[r], packet.org_y[i] = rays.oy[r], packet.org_z[i] = rays.oz[r];
       packet.dir_x[i] = rays.dx[r], packet.dir_y[i] = rays.dy[r], packet.dir_z[i] = rays.dz[r];
       packet.tfar[i] = rays.tfar[r];

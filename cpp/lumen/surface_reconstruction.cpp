@@ -185,7 +185,7 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
     const float v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
     float g0 = F.ng[0], g1 = F.ng[1], g2 = F.ng[2];
     const bool front = g0 * v0 + g1 * v1 + g2 * v2 >= 0.0f;
-    keep[first + i] = front || F.two_sided;
+    keep[first + i] = front | F.two_sided;
     // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
     const float m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
     const float m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
