@@ -36,6 +36,14 @@ static constexpr size_t kMaxRayBatch = 1 << 16;  // shadow rays gathered before 
 ShadingScratch::ShadingScratch() = default;
 ShadingScratch::~ShadingScratch() = default;
 
+// Emission and ambient light: Le + Ia·ka (in RGB, or summed over the wavelengths).
+static rgb emission_and_ambient(const FrameShading& f, uint32_t mi, rgb kd) {
+  const Material& m = f.scene->materials[mi];
+  const SpectralMaterial& sm = f.spectral_material[mi];
+  const rgb ka = m.ka_follows_kd ? kd : m.ka;
+  return m.emission + (sm.ka.empty() || m.textured() ? f.scene->ambient * ka : sm.ambient(f.scene->ambient, f.spectral));
+}
+
 void prepare_materials(FrameShading& f, const mat4& view_from_world) {
   const Scene& scene = *f.scene;
   for (const Object& o : scene.objects) f.object_material.push_back(uint32_t(o.material));
@@ -51,6 +59,10 @@ void prepare_materials(FrameShading& f, const mat4& view_from_world) {
     f.spectral_material.push_back(spectral ? SpectralMaterial(m, f.spectral) : SpectralMaterial());
     f.material_batch.push_back(spectral ? std::nullopt : batch_model(m));
     f.material_exponent.push_back(specular_exponent(m));
+  }
+  for (uint32_t mi = 0; mi < scene.materials.size(); ++mi) {
+    f.material_base.push_back(emission_and_ambient(f, mi, scene.materials[mi].kd));
+    f.textured_batch = f.textured_batch || (f.material_batch[mi] && scene.materials[mi].textured());
   }
 }
 
@@ -334,14 +346,6 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   }
 }
 
-// Emission and ambient light: Le + Ia·ka (in RGB, or summed over the wavelengths).
-static rgb emission_and_ambient(const FrameShading& f, uint32_t mi, rgb kd) {
-  const Material& m = f.scene->materials[mi];
-  const SpectralMaterial& sm = f.spectral_material[mi];
-  const rgb ka = m.ka_follows_kd ? kd : m.ka;
-  return m.emission + (sm.ka.empty() || m.textured() ? f.scene->ambient * ka : sm.ambient(f.scene->ambient, f.spectral));
-}
-
 size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc,
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
@@ -357,13 +361,18 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);
   }
   for (SampleBatch& b : sc.batches) {
-    uint32_t last = kNoTriangle;
-    rgb kd(-1.0f), base(0.0f);
+    const rgb* base = f.material_base.data();
+    const uint32_t* material = b.material.data();
+#pragma GCC ivdep
     for (size_t i = 0; i < b.size(); ++i) {
-      const rgb kd_i(b.kd_r[i], b.kd_g[i], b.kd_b[i]);
-      if (b.material[i] != last || kd_i != kd) last = b.material[i], kd = kd_i, base = emission_and_ambient(f, last, kd);
-      b.rad_r[i] = base.x, b.rad_g[i] = base.y, b.rad_b[i] = base.z;
+      const rgb c = base[material[i]];
+      b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
     }
+    for (size_t i = 0; i < b.size() && f.textured_batch; ++i)  // (a texel's kd, where ka follows it)
+      if (f.scene->materials[material[i]].textured()) {
+        const rgb c = emission_and_ambient(f, material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
+        b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
+      }
   }
 
   size_t rays_traced = 0;

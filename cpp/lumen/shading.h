@@ -39,6 +39,8 @@ struct FrameShading {
   std::vector<rgb> vertex_lighting;
   std::vector<std::optional<BatchModel>> material_batch;  // per material: its batch, if any
   std::vector<float> material_exponent;                   // per material: specular_exponent()
+  std::vector<rgb> material_base;  // per material: its emission and ambient term at its own kd
+  bool textured_batch = false;     // a textured material takes a batch (its kd varies by sample)
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
   bool batch_shadows = false;  // a tracer, and a batchable light casting shadows
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
