@@ -187,10 +187,22 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     int by0 = std::max(r.y0, std::min({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
     int bx1 = std::min(r.x1 - 1, std::max({t.x[0], t.x[1], t.x[2]}) >> kSubpixelBits) - r.x0;
     int by1 = std::min(r.y1 - 1, std::max({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
+    // Whether no sample of the tile's pixels [x0, x1] x [y0, y1] can be inside: some edge is
+    // negative (with its bias) over the whole rectangle they lie in, at its largest corner. Exact,
+    // as the edge functions are: a triangle binned by its box, or a row of it, that misses them.
+    auto misses = [&](int x0, int x1, int y0, int y1) {
+      const double xl = double((r.x0 + x0) * kSubpixelScale), xh = double((r.x0 + x1 + 1) * kSubpixelScale - 1);
+      const double yl = double((r.y0 + y0) * kSubpixelScale), yh = double((r.y0 + y1 + 1) * kSubpixelScale - 1);
+      for (int k = 0; k < 3; ++k)
+        if (a[k] * (a[k] > 0.0 ? xh : xl) + b[k] * (b[k] > 0.0 ? yh : yl) + c[k] + bias[k] < 0.0) return true;
+      return false;
+    };
+    if (misses(bx0, bx1, by0, by1)) return;
     uint32_t* ids = vis.id.data();
     float* depths = vis.depth.data();
     const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
     for (int y = by0; y <= by1; ++y) {
+      if (by1 > by0 && misses(bx0, bx1, y, y)) continue;
       // The samples of pixels bx0..bx1 of row y are contiguous: one branch-free loop over them.
       const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
 #pragma GCC ivdep
