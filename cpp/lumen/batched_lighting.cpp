@@ -170,21 +170,19 @@ void light_batch(SampleBatch& b, const ViewLight& light) {
     }
     if (integer && smallest == largest) {
       // One n for the whole batch (one material, or several alike): its bits are the same for
-      // every sample, so each step is a plain product, and the first 1·base is base itself.
+      // every sample, so each step is a plain product, no per-sample choice.
       double *base = b.base.data(), *pw = b.power.data();
-      for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]);
-      bool first = true;
+      for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]), pw[i] = 1.0;
       for (int bit = 0; (largest >> bit) != 0; ++bit) {
         if ((largest >> bit) & 1) {
 #pragma GCC ivdep
-          for (size_t i = 0; i < count; ++i) pw[i] = first ? base[i] : pw[i] * base[i];
-          first = false;
+          for (size_t i = 0; i < count; ++i) pw[i] = pw[i] * base[i];
         }
         if ((largest >> (bit + 1)) == 0) break;  // (the last square is not used)
 #pragma GCC ivdep
         for (size_t i = 0; i < count; ++i) base[i] = base[i] * base[i];
       }
-      for (size_t i = 0; i < count; ++i) lobe[i] = largest == 0 ? 1.0f : float(pw[i]);
+      for (size_t i = 0; i < count; ++i) lobe[i] = float(pw[i]);
     } else if (integer) {
       double *base = b.base.data(), *pw = b.power.data();
       const int32_t* m = b.integer_n.data();

@@ -5,7 +5,7 @@ namespace lumen {
 // Signed distance-like value of p to plane k; ≥ 0 inside. Planes: w±x, w±y, w±z.
 static inline float plane_value(const vec4& p, int k) {
   switch (k) {
-    case 0: return p.w + p.z;  // near first: afterwards w > 0
+    case 0: return near_plane_value(p);  // near first: afterwards w > 0
     case 1: return p.w - p.z;
     case 2: return p.w + p.x;
     case 3: return p.w - p.x;

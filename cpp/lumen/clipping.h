@@ -14,6 +14,8 @@ struct ClipVertex {
 
 // Outcode: one bit per frustum plane the point is outside of (0: inside all six).
 unsigned clip_outcode(const vec4& p);
+// The near plane's value, w + z, ≥ 0 on its inner side (plane 0 of the outcode).
+inline float near_plane_value(const vec4& p) { return p.w + p.z; }
 
 // Clips a convex polygon of n vertices against all six planes. `out` must hold n + 6 vertices.
 // Returns the number of vertices of the clipped polygon (0 when nothing is inside).

@@ -262,13 +262,16 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   if (cancelled) throw RenderCancelled();
   int64_t shadow_ns = 0;
   std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light
-  for (int i = 0; i < workers; ++i) {
-    ShadingScratch& scratch = *cache->scratch[size_t(i)];
-    shadow_ns += scratch.shadow_ns;
-    if (!(pilot_pass && pilot_pass->measuring)) continue;
-    pilot_sums.resize(scene.lights.size(), 0.0), pilot_variances.resize(scene.lights.size(), 0.0);
+  const bool measuring = pilot_pass && pilot_pass->measuring;
+  if (measuring) {
+    pilot_sums.resize(scene.lights.size(), 0.0);
+    pilot_variances.resize(scene.lights.size(), 0.0);
     pilot_counts.resize(scene.lights.size(), 0.0);
-    for (size_t l = 0; l < scratch.pilot_square_sum.size(); ++l) {
+  }
+  for (int i = 0; i < workers; ++i) {
+    const ShadingScratch& scratch = *cache->scratch[size_t(i)];
+    shadow_ns += scratch.shadow_ns;
+    for (size_t l = 0; measuring && l < scratch.pilot_square_sum.size(); ++l) {
       pilot_sums[l] += scratch.pilot_square_sum[l], pilot_variances[l] += scratch.pilot_variance_sum[l];
       pilot_counts[l] += scratch.pilot_count[l];
     }
@@ -276,7 +279,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   if (progress) progress(1.0);
 
   stats.ms_tiles = ms_since(t0);
-  if (pilot_pass && pilot_pass->measuring) {
+  if (measuring) {
     pilot_pass->mean_square.assign(scene.lights.size(), 0.0);
     pilot_pass->point_variance.assign(scene.lights.size(), 0.0);
     for (size_t l = 0; l < pilot_sums.size(); ++l)

@@ -33,6 +33,10 @@ static void add_radiance(ShadingScratch& sc, uint32_t owner, rgb c) {
 }
 static constexpr size_t kMaxRayBatch = 1 << 16;  // shadow rays gathered before tracing them
 
+// Whether a light reflects anything off a batched sample (its out_r, out_g, out_b): with | on the
+// comparisons, not ||, so that the structure-of-arrays loops that ask stay free of branches.
+static inline bool reflects(float r, float g, float b) { return (r > 0.0f) | (g > 0.0f) | (b > 0.0f); }
+
 ShadingScratch::ShadingScratch() = default;
 ShadingScratch::~ShadingScratch() = default;
 
@@ -211,7 +215,7 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
   float *dx = rays.dx.data(), *dy = rays.dy.data(), *dz = rays.dz.data(), *tfar = rays.tfar.data();
 #pragma GCC ivdep
   for (size_t i = 0; i < count; ++i) {
-    const bool lit = (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);  // (| : no branch in the loop)
+    const bool lit = reflects(cr[i], cg[i], cb[i]);
     const bool toward = gx[i] * Lx[i] + gy[i] * Ly[i] + gz[i] * Lz[i] >= 0.0f;  // the side facing the light
     const float s0 = toward ? gx[i] : -gx[i], s1 = toward ? gy[i] : -gy[i], s2 = toward ? gz[i] : -gz[i];
     const float o0 = offset_ray_coordinate(sx[i], s0), o1 = offset_ray_coordinate(sy[i], s1),
@@ -368,7 +372,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       const rgb c = base[material[i]];
       b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
     }
-    for (size_t i = 0; i < b.size() && f.textured_batch; ++i)  // (a texel's kd, where ka follows it)
+    if (!f.textured_batch) continue;
+    for (size_t i = 0; i < b.size(); ++i)  // (a texel's kd, where ka follows it)
       if (f.scene->materials[material[i]].textured()) {
         const rgb c = emission_and_ambient(f, material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
         b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
@@ -461,21 +466,21 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         auto t0 = std::chrono::steady_clock::now();
         f.tracer->trace(sc.batch_rays, b.size());
         sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
-        for (size_t i = 0; i < b.size(); ++i) rays_traced += (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);
+        for (size_t i = 0; i < b.size(); ++i) rays_traced += reflects(cr[i], cg[i], cb[i]);
         reached = sc.batch_rays.tfar.data();
       }
       // (adding 0 where nothing is reflected or the light is occluded: the same as not adding;
-      // | and &, not || and &&, so that the loop has no branch)
+      // & and two loops, not && on a null `reached`, so that neither has a branch)
       if (reached) {
 #pragma GCC ivdep
         for (size_t i = 0; i < b.size(); ++i) {
-          const bool lit = ((cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f)) & (reached[i] >= 0.0f);
+          const bool lit = reflects(cr[i], cg[i], cb[i]) & (reached[i] >= 0.0f);
           rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
         }
       } else {
 #pragma GCC ivdep
         for (size_t i = 0; i < b.size(); ++i) {
-          const bool lit = (cr[i] > 0.0f) | (cg[i] > 0.0f) | (cb[i] > 0.0f);
+          const bool lit = reflects(cr[i], cg[i], cb[i]);
           rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
         }
       }

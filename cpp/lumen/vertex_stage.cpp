@@ -5,6 +5,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "clipping.h"
 #include "parallel.h"
 #include "primitives.h"
 #include "transform.h"
@@ -112,7 +113,7 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
       size_t k = ch.first_vertex + i;
       g.position[k] = vec3(p);
       g.clip[k] = t.clip_from_view * p;
-      before = before && g.clip[k].w + g.clip[k].z >= 0.0f;  // clipping.cpp's near plane
+      before = before && near_plane_value(g.clip[k]) >= 0.0f;
       if (!m.normals.empty()) {
         vec3 n = normal_matrix * m.normals[i];
         float len = glm::length(n);
