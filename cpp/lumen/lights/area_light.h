@@ -57,7 +57,6 @@ struct AreaLight {
   // Draws `sets` point sets of `samples` points; a sample takes one by its hash. None for very
   // many samples (over 1024): their points are computed on the fly.
   static std::shared_ptr<const Pattern> draw_pattern(uint64_t seed, int samples, int sets = kPatternSets);
-  void prepare_pattern(uint64_t seed, int sets = kPatternSets) { pattern = draw_pattern(seed, samples, sets); }
   // Area of the untransformed shape.
   float model_area() const;
   // Sample k of `samples`, for a shading sample's 32-bit hash: position, unit normal (emitting
