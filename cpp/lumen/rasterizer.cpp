@@ -116,8 +116,8 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   int y1 = std::min(height_ - 1, std::max({r.y[0], r.y[1], r.y[2]}) >> kSubpixelBits);
   if (x0 > x1 || y0 > y1) return;
   r.triangle = triangle;
-  r.clipped = kNoTriangle;
-  if (clipped || area2 < 0) {
+  r.clipped = area2 < 0 ? kSwappedVertices : kNoTriangle;
+  if (clipped) {
     r.clipped = uint32_t(out.clipped.size());
     out.clipped.push_back({{bary[0], bary[1], bary[2]}});
   }

@@ -22,12 +22,17 @@ namespace lumen {
 
 inline constexpr int kTileSize = 32;  // pixels
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
+inline constexpr uint32_t kSwappedVertices = 0xfffffffeu;  // RasterTriangle::clipped, below
 
 struct RasterTriangle {
   int32_t x[3], y[3];  // fixed-point screen position (x right, y down), positive orientation
   float inv_w[3];      // 1/w of each vertex, for depth and perspective-correct interpolation
   uint32_t triangle;   // index into ViewGeometry::triangles
-  uint32_t clipped;    // index into RasterSetup::clipped_bary, or kNoTriangle if not clipped
+  // Its vertices in the original triangle: kNoTriangle, the original's 0, 1, 2; kSwappedVertices,
+  // its 0, 2, 1 (a triangle of negative orientation on screen, as a mesh's front faces are when
+  // wound counter-clockwise); else it is a clipped piece, and this the index of its vertices'
+  // barycentrics (RasterSetup::piece).
+  uint32_t clipped;
 };
 
 // For a clipped piece: each of its vertices' barycentric coordinates in the original triangle.
@@ -57,14 +62,25 @@ class RasterSetup {
   const PieceBarycentrics& piece(const RasterTriangle& t, uint32_t id) const {
     return chunks_[id >> kChunkBits].clipped[t.clipped];
   }
+  // Barycentrics b in raster triangle t (of this id) → in its original triangle.
+  vec3 original_barycentrics(const RasterTriangle& t, uint32_t id, vec3 b) const {
+    if (t.clipped == kNoTriangle) return b;
+    if (t.clipped == kSwappedVertices) return vec3(b.x, b.z, b.y);
+    const PieceBarycentrics& pb = piece(t, id);
+    return b.x * pb.b[0] + b.y * pb.b[1] + b.z * pb.b[2];
+  }
 
   // Calls fn(id, triangle) for each triangle binned to tile t, in submission order.
   template <class Fn>
   void for_each_in_tile(size_t t, Fn&& fn) const {
     for (size_t c = 0; c < chunks_.size(); ++c) {
       const Chunk& chunk = chunks_[c];
-      for (uint32_t k = chunk.bin_start[t]; k < chunk.bin_start[t + 1]; ++k)
+      const uint32_t end = chunk.bin_start[t + 1];
+      for (uint32_t k = chunk.bin_start[t]; k < end; ++k) {
+        // (a tile's triangles lie apart in memory, in a frame of many: fetched a few ahead)
+        if (k + 8 < end) __builtin_prefetch(&chunk.triangles[chunk.binned[k + 8]]);
         fn(uint32_t(c << kChunkBits) | chunk.binned[k], chunk.triangles[chunk.binned[k]]);
+      }
     }
   }
 

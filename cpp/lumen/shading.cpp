@@ -358,6 +358,13 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
   size_t& count = sc.surface_count;
   count = 0;
+  // The tile's pixels, written last, are fetched for writing meanwhile (a frame's image is
+  // larger than the caches: at 1024², waiting for them took 5% of the shading).
+  for (int y = 0; y < h; ++y) {
+    const float* row = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3;
+    for (size_t i = 0; i < size_t(w) * 3; i += 64 / sizeof(float)) __builtin_prefetch(row + i, 1);
+    __builtin_prefetch(row + size_t(w) * 3 - 1, 1);
+  }
   reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows);
   sc.radiance.assign(max_samples, rgb(0.0f));
   for (size_t si = 0; si < count; ++si) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "ray_offset.h"
 #include "shading.h"
@@ -34,12 +35,7 @@ static vec3 surface_barycentrics(const FrameShading& f, uint32_t id, ivec2 p) {
   // (The edge functions' common factor, the triangle's area, cancels in the normalisation.)
   dvec3 e = edge_functions(rt, p);
   dvec3 bw(e.x * rt.inv_w[0], e.y * rt.inv_w[1], e.z * rt.inv_w[2]);
-  vec3 b(bw * (1.0 / (bw.x + bw.y + bw.z)));
-  if (rt.clipped != kNoTriangle) {
-    const PieceBarycentrics& pb = f.raster->piece(rt, id);
-    b = b.x * pb.b[0] + b.y * pb.b[1] + b.z * pb.b[2];
-  }
-  return b;
+  return f.raster->original_barycentrics(rt, id, vec3(bw * (1.0 / (bw.x + bw.y + bw.z))));
 }
 
 // What every sample of one triangle shares: read once for a run of samples on the same triangle
@@ -86,8 +82,9 @@ static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
     for (int c = 0; c < 3; ++c) r.p[3 * k + c] = p[k][c], r.n[3 * k + c] = n[k][c];
     r.ng[k] = face.ng[k], r.kd[k] = m.kd[k], r.ks[k] = m.ks[k];
   }
-  r.clipped = rt.clipped != kNoTriangle;
-  for (int k = 0; k < 9; ++k) r.piece[k] = r.clipped ? f.raster->piece(rt, face.id).b[k / 3][k % 3] : 0.0f;
+  r.order = rt.clipped == kNoTriangle ? VertexOrder::same : rt.clipped == kSwappedVertices ? VertexOrder::swapped : VertexOrder::piece;
+  for (int k = 0; k < 9; ++k)
+    r.piece[k] = r.order == VertexOrder::piece ? f.raster->piece(rt, face.id).b[k / 3][k % 3] : 0.0f;
   r.model = int32_t(*f.material_batch[face.material]);
   r.exponent = f.material_exponent[face.material];
   r.integer_n = integer_exponent(r.exponent);
@@ -143,8 +140,9 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
 
 // reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
 // geometric normal: not a sliver), operation for operation, as a structure-of-arrays loop.
-// Clipped: whether the face is a clipped piece; Shadows: whether to find shadow_ray_start().
-template <bool Clipped, bool Shadows>
+// Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
+// shadow_ray_start().
+template <VertexOrder Order, bool Shadows>
 static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   const FaceRecord F = face;  // a local copy: its fields stay in registers across the loop
@@ -172,10 +170,12 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
     const double w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
     const double inv = 1.0 / (w0 + w1 + w2);
     const float s0 = float(w0 * inv), s1 = float(w1 * inv), s2 = float(w2 * inv);
-    // in a clipped piece: Σ s_i (barycentrics of piece vertex i in the triangle)
-    const float b0 = Clipped ? s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6] : s0;
-    const float b1 = Clipped ? s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7] : s1;
-    const float b2 = Clipped ? s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8] : s2;
+    // RasterSetup::original_barycentrics(); in a clipped piece, Σ s_i (barycentrics of piece
+    // vertex i in the triangle)
+    constexpr bool piece = Order == VertexOrder::piece, swapped = Order == VertexOrder::swapped;
+    const float b0 = piece ? s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6] : s0;
+    const float b1 = piece ? s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7] : swapped ? s2 : s1;
+    const float b2 = piece ? s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8] : swapped ? s1 : s2;
     // p, V = normalize(-p) (glm: v · 1/sqrt(v·v))
     const float p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
     const float p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
@@ -226,6 +226,19 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
   }
 }
 
+// If the n samples ids[0, n) are all on triangle `id`, writes their indices k0, k0 + 1, ... to
+// `out` and returns true. N: n when known at compile time (a block's row of 4 pixels at 1 spp),
+// so that the comparisons and the writes are one SIMD instruction each.
+template <uint32_t N = 0>
+static bool extend_run(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0, uint32_t* out) {
+  const uint32_t len = N ? N : n;
+  bool same = true;
+  for (uint32_t j = 0; j < len; ++j) same &= ids[j] == id;
+  if (!same) return false;
+  for (uint32_t j = 0; j < len; ++j) out[j] = k0 + j;
+  return true;
+}
+
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
                       SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
                       bool shadows) {
@@ -238,70 +251,97 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     batches[m].model = BatchModel(m);
     batches[m].reset(max_samples);
   }
-  // The faces met lately, by id: whether their samples take the SIMD path, and with which
-  // record (a tile's samples come back to the same few faces, block after block).
+  // 1. The visible samples in 4x4-pixel blocks, as runs of samples on one triangle: a block's
+  // row of 4·spp samples at once where all are on the triangle of the run before (most rows on
+  // triangles larger than a pixel), else sample by sample without a branch (on triangles of a
+  // pixel or two, where a branch would be mispredicted at every other sample). A run goes on
+  // across samples that no triangle covers.
+  if (sc.visible.size() < max_samples) sc.visible.resize(max_samples);
+  if (sc.run_id.size() < max_samples + 1) sc.run_id.resize(max_samples + 1), sc.run_begin.resize(max_samples + 1);
+  uint32_t *visible = sc.visible.data(), *run_id = sc.run_id.data(), *run_begin = sc.run_begin.data();
+  const uint32_t* ids = vis.id.data();
+  uint32_t visible_count = 0, run_count = 0, last = kNoTriangle;
+  for (int by = 0; by < h; by += 4)
+    for (int bx = 0; bx < w; bx += 4)
+      for (int y = by; y < std::min(h, by + 4); ++y) {
+        const uint32_t k0 = uint32_t((size_t(y) * w + bx) * spp);
+        const uint32_t len = uint32_t((std::min(w, bx + 4) - bx) * spp);
+        if (last != kNoTriangle && (len == 4 ? extend_run<4>(ids + k0, len, last, k0, visible + visible_count)
+                                              : extend_run(ids + k0, len, last, k0, visible + visible_count))) {
+          visible_count += len;
+          continue;
+        }
+        for (uint32_t k = k0; k < k0 + len; ++k) {
+          const uint32_t id = ids[k];
+          const bool seen = id != kNoTriangle, starts = seen & (id != last);
+          run_id[run_count] = id, run_begin[run_count] = visible_count;  // kept if it starts a run
+          run_count += starts;
+          last = starts ? id : last;
+          visible[visible_count] = k;
+          visible_count += seen;
+        }
+      }
+  run_begin[run_count] = visible_count;
+
+  // 2. Run by run, its face: loaded once while it stays among the faces met lately (a tile's
+  // samples come back to the same few faces, block after block), with whether its samples take
+  // the SIMD path and with which record. Small triangles make many runs, each on a face far
+  // from the last one in memory: the faces a few runs ahead are fetched meanwhile.
   struct Recent {
     uint32_t id = kNoTriangle;
     int32_t record = -1;
   };
   Recent recent[64];
   sc.runs.clear();
-  if (sc.simd_sample.size() < max_samples) sc.simd_sample.resize(max_samples);
-  uint32_t* simd_sample = sc.simd_sample.data();
-  size_t simd_count = 0;
-  uint32_t run_id = kNoTriangle;  // the raster triangle of the last run's samples
+  const ViewGeometry& g = *f.geometry;
   FaceData face;
-  for (int by = 0; by < h; by += 4)
-    for (int bx = 0; bx < w; bx += 4)
-      for (int y = by; y < std::min(h, by + 4); ++y)
-        for (int x = bx; x < std::min(w, bx + 4); ++x)
-          for (int s = 0; s < spp; ++s) {
-            const uint32_t k = uint32_t((size_t(y) * w + x) * spp + s);
-            const uint32_t id = vis.id[k];
-            if (id == kNoTriangle) continue;
-            if (id == run_id) {  // the run goes on (the common case)
-              ++sc.runs.back().count;
-              simd_sample[simd_count++] = k;
-              continue;
-            }
-            Recent& r = recent[id % std::size(recent)];
-            if (r.id != id) {
-              load_face(f, id, face);
-              r = Recent{id, -1};
-              if (face.batched && !face.textured && face.has_normal) {
-                r.record = int32_t(sc.faces.size());
-                sc.faces.push_back(face_record(f, face));
-              }
-            }
-            if (r.record >= 0) {
-              if (sc.runs.empty() || sc.runs.back().record != uint32_t(r.record))
-                sc.runs.push_back({uint32_t(r.record), uint32_t(simd_count), 0});
-              ++sc.runs.back().count;
-              simd_sample[simd_count++] = k;
-              run_id = id;
-              continue;
-            }
-            run_id = kNoTriangle;  // (a sample of the other path ends the run)
-            if (face.id != id) load_face(f, id, face);
-            SurfaceSample& out = surfaces[count];
-            reconstruct(f, vis, k, face, out);
-            if (out.batched)
-              batches[size_t(*f.material_batch[out.material])].push(
-                  out, f.material_exponent[out.material], shadows ? shadow_ray_start(*f.geometry, out) : out.p);
-            else
-              ++count;
-          }
+  for (uint32_t i = 0; i < run_count; ++i) {
+    if (i + 8 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 8]));
+    if (i + 4 < run_count) {
+      const uint32_t t = f.raster->triangle(run_id[i + 4]).triangle;
+      __builtin_prefetch(&g.triangles[t]);
+      __builtin_prefetch(&g.triangle_object[t]);
+    }
+    if (i + 2 < run_count) {
+      const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 2]).triangle];
+      for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
+    }
+    const uint32_t id = run_id[i], begin = run_begin[i], end = run_begin[i + 1];
+    Recent& r = recent[id % std::size(recent)];
+    if (r.id != id) {
+      load_face(f, id, face);
+      r = Recent{id, -1};
+      if (face.batched && !face.textured && face.has_normal) {
+        r.record = int32_t(sc.faces.size());
+        sc.faces.push_back(face_record(f, face));
+      }
+    }
+    if (r.record >= 0) {
+      sc.runs.push_back({uint32_t(r.record), begin, end - begin});
+      continue;
+    }
+    if (face.id != id) load_face(f, id, face);
+    for (uint32_t j = begin; j < end; ++j) {
+      SurfaceSample& out = surfaces[count];
+      reconstruct(f, vis, visible[j], face, out);
+      if (out.batched)
+        batches[size_t(*f.material_batch[out.material])].push(
+            out, f.material_exponent[out.material], shadows ? shadow_ray_start(g, out) : out.p);
+      else
+        ++count;
+    }
+  }
 
-  // The SIMD path, face by face: their samples sorted by face (a counting sort, stable, of the
-  // runs of samples on the same face).
+  // 3. The SIMD path, face by face: its samples sorted by face (a counting sort, stable, of the
+  // runs).
   const size_t records = sc.faces.size();
   sc.face_start.assign(records + 1, 0);
   for (const auto& run : sc.runs) sc.face_start[run.record + 1] += run.count;
   for (size_t r = 0; r < records; ++r) sc.face_start[r + 1] += sc.face_start[r];
-  sc.by_face.resize(simd_count);
+  sc.by_face.resize(sc.face_start[records]);
   sc.fill.assign(sc.face_start.begin(), sc.face_start.end() - 1);
   for (const auto& run : sc.runs) {
-    std::copy_n(simd_sample + run.begin, run.count, sc.by_face.data() + sc.fill[run.record]);
+    std::copy_n(visible + run.begin, run.count, sc.by_face.data() + sc.fill[run.record]);
     sc.fill[run.record] += run.count;
   }
   for (size_t m = 0; m < 3; ++m) {
@@ -316,20 +356,21 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     uint32_t* keep = sc.keep[F.model].data();
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
     const size_t n = sc.face_start[r + 1] - sc.face_start[r];
-    if (F.clipped) {
-      if (shadows) reconstruct_face<true, true>(F, samples, n, vis, b, keep);
-      else reconstruct_face<true, false>(F, samples, n, vis, b, keep);
-    } else {
-      if (shadows) reconstruct_face<false, true>(F, samples, n, vis, b, keep);
-      else reconstruct_face<false, false>(F, samples, n, vis, b, keep);
-    }
+    auto face = [&](auto order) {
+      if (shadows) reconstruct_face<decltype(order)::value, true>(F, samples, n, vis, b, keep);
+      else reconstruct_face<decltype(order)::value, false>(F, samples, n, vis, b, keep);
+    };
+    using Order = VertexOrder;
+    if (F.order == Order::same) face(std::integral_constant<Order, Order::same>());
+    else if (F.order == Order::swapped) face(std::integral_constant<Order, Order::swapped>());
+    else face(std::integral_constant<Order, Order::piece>());
   }
   // Its samples on the back of one-sided surfaces (black, unlit) move to the others.
   for (size_t m = 0; m < 3; ++m) {
     SampleBatch& b = batches[m];
     bool all = true;
     const uint32_t* keep = sc.keep[m].data();
-    for (size_t i = first[m]; i < b.size(); ++i) all = all && keep[i];
+    for (size_t i = first[m]; i < b.size(); ++i) all &= keep[i] != 0;
     if (all) continue;
     for (size_t i = first[m]; i < b.size(); ++i) {
       if (keep[i]) continue;

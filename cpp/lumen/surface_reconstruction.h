@@ -23,6 +23,9 @@ namespace lumen {
 struct FrameShading;  // shading.h
 struct Material;
 
+// How a raster triangle's vertices map to its face's (RasterTriangle::clipped).
+enum class VertexOrder : int32_t { same, swapped, piece };
+
 // What the SIMD path reads of a face.
 struct FaceRecord {
   double a[3], b[3], c[3];  // edge function k at (x, y): a[k]·x + b[k]·y + c[k], exact
@@ -30,17 +33,20 @@ struct FaceRecord {
   float piece[9];           // a clipped piece: its vertices' barycentrics in the triangle
   float p[9], n[9], ng[3];  // vertices' positions and normals, unit geometric normal
   float kd[3], ks[3], exponent;
-  int32_t integer_n, clipped, two_sided, model;  // model: its BatchModel
+  VertexOrder order;
+  int32_t integer_n, two_sided, model;  // model: its BatchModel
   uint32_t triangle, material;
 };
 
 struct ReconstructionScratch {
   std::vector<FaceRecord> faces;
-  std::vector<uint32_t> simd_sample;  // the SIMD path's samples, in the order met
+  std::vector<uint32_t> visible;  // the tile's visible samples, in the order met
+  // Runs of them on one triangle: visible[run_begin[i], run_begin[i + 1]) are on raster triangle run_id[i].
+  std::vector<uint32_t> run_id, run_begin;
   struct Run {
-    uint32_t record, begin, count;  // simd_sample[begin, begin + count) are all on faces[record]
+    uint32_t record, begin, count;  // visible[begin, begin + count) are all on faces[record]
   };
-  std::vector<Run> runs;
+  std::vector<Run> runs;  // the SIMD path's
   std::vector<uint32_t> face_start, fill, by_face;  // the same samples sorted by face
   std::vector<uint32_t> keep[3];  // per BatchModel and sample: not on the back of a one-sided face
 };

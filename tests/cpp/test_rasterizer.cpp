@@ -270,6 +270,39 @@ TEST(Rasterizer, WindingDoesNotChangeCoverage) {
   EXPECT_GT(total(ccw), 150 * 4);
 }
 
+// A triangle of either winding, unclipped: its raster vertices are its own (0, 1, 2), or
+// (0, 2, 1) for a negative orientation on screen, marked without a clipped piece; the
+// barycentrics mapped back to the original triangle reproduce its vertices' screen positions.
+TEST(Rasterizer, EitherWindingMapsBackToItsVertices) {
+  const int W = 32, H = 32;
+  const std::vector<vec4> clip = {at_pixel(4.5, 4.5, W, H), at_pixel(20.5, 6.5, W, H), at_pixel(9.5, 18.5, W, H)};
+  for (const uvec3 tri : {uvec3(0, 1, 2), uvec3(0, 2, 1)}) {
+    ViewGeometry g = make_geometry(clip, {tri});
+    RasterSetup setup(g, W, H, 1);
+    ASSERT_EQ(setup.triangle_count(), 1u);
+    setup.for_each_in_tile(0, [&](uint32_t id, const RasterTriangle& rt) {
+      const int64_t area2 = edge_function(rt.x[0], rt.y[0], rt.x[1], rt.y[1], rt.x[2], rt.y[2]);
+      EXPECT_GT(area2, 0);  // positive orientation, whatever the winding
+      // Vertex k of the original triangle (its clip position, in fixed point).
+      auto fixed = [&](int k) {
+        const vec4 c = clip[tri[k]];
+        return dvec2((0.5 + 0.5 * c.x / c.w) * W * kSubpixelScale, (0.5 - 0.5 * c.y / c.w) * H * kSubpixelScale);
+      };
+      const dvec2 u = fixed(1) - fixed(0), v = fixed(2) - fixed(0);
+      const bool negative = u.x * v.y - u.y * v.x < 0.0;
+      EXPECT_EQ(rt.clipped, negative ? kSwappedVertices : kNoTriangle);
+      for (int k = 0; k < 3; ++k) {  // the raster vertices' barycentrics, mapped back
+        vec3 e(0.0f);
+        e[k] = 1.0f;
+        const vec3 b = setup.original_barycentrics(rt, id, e);
+        const dvec2 p = double(b.x) * fixed(0) + double(b.y) * fixed(1) + double(b.z) * fixed(2);
+        EXPECT_NEAR(p.x, rt.x[k], 1.0) << "winding " << tri.y << ", vertex " << k;
+        EXPECT_NEAR(p.y, rt.y[k], 1.0) << "winding " << tri.y << ", vertex " << k;
+      }
+    });
+  }
+}
+
 // A general quad split along a diagonal, at 1 and 16 samples per pixel: no gaps, no doubles.
 TEST(Rasterizer, SharedDiagonalNoGapsNoDoubles) {
   const int W = 48, H = 40;
