@@ -296,14 +296,14 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   const ViewGeometry& g = *f.geometry;
   FaceData face;
   for (uint32_t i = 0; i < run_count; ++i) {
-    if (i + 8 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 8]));
-    if (i + 4 < run_count) {
-      const uint32_t t = f.raster->triangle(run_id[i + 4]).triangle;
+    if (i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
+    if (i + 12 < run_count) {
+      const uint32_t t = f.raster->triangle(run_id[i + 12]).triangle;
       __builtin_prefetch(&g.triangles[t]);
       __builtin_prefetch(&g.triangle_object[t]);
     }
-    if (i + 2 < run_count) {
-      const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 2]).triangle];
+    if (i + 6 < run_count) {
+      const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 6]).triangle];
       for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
     }
     const uint32_t id = run_id[i], begin = run_begin[i], end = run_begin[i + 1];
