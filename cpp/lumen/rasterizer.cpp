@@ -140,11 +140,14 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   vis.range = r;
   vis.spp = spp;
   const size_t n = size_t(w) * size_t(h) * size_t(spp);
-  vis.id.assign(n, kNoTriangle);
-  vis.depth.assign(n, 0.0f);
+  // (with kSampleLanes more: the raster loop below reads and writes whole groups of samples)
+  vis.id.assign(n + kSampleLanes, kNoTriangle);
+  vis.depth.assign(n + kSampleLanes, 0.0f);
   vis.position.resize(n);
-  vis.sample_x.resize(n);
-  vis.sample_y.resize(n);
+  vis.sample_x.resize(n + kSampleLanes);
+  vis.sample_y.resize(n + kSampleLanes);
+  std::fill_n(vis.sample_x.begin() + n, kSampleLanes, 0.0);
+  std::fill_n(vis.sample_y.begin() + n, kSampleLanes, 0.0);
   const bool centred = spp <= 1;  // one sample: the pixel's centre (sample_offset's own rule)
   const bool whole = footprint == vec2(1.0f);
   auto shrunk = [&](ivec2 o) {  // towards the centre
@@ -203,18 +206,23 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
     for (int y = by0; y <= by1; ++y) {
       if (by1 > by0 && misses(bx0, bx1, y, y)) continue;
-      // The samples of pixels bx0..bx1 of row y are contiguous: one branch-free loop over them.
+      // The samples of pixels bx0..bx1 of row y are contiguous: branch-free, in whole groups of
+      // kSampleLanes (one SIMD instruction each; a row of a small triangle is shorter than a
+      // group), those past the row's end left as they are.
       const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
+      for (size_t g = k0; g < k1; g += kSampleLanes) {
 #pragma GCC ivdep
-      for (size_t k = k0; k < k1; ++k) {
-        const double e0 = a[0] * sx[k] + b[0] * sy[k] + c[0];
-        const double e1 = a[1] * sx[k] + b[1] * sy[k] + c[1];
-        const double e2 = a[2] * sx[k] + b[2] * sy[k] + c[2];
-        const bool inside = (e0 + bias[0] >= 0.0) & (e1 + bias[1] >= 0.0) & (e2 + bias[2] >= 0.0);
-        const float depth = float((e0 * iw0 + e1 * iw1 + e2 * iw2) * inv_area);
-        const bool nearer = inside & (depth > depths[k]);
-        depths[k] = nearer ? depth : depths[k];
-        ids[k] = nearer ? id : ids[k];
+        for (size_t j = 0; j < kSampleLanes; ++j) {
+          const size_t k = g + j;
+          const double e0 = a[0] * sx[k] + b[0] * sy[k] + c[0];
+          const double e1 = a[1] * sx[k] + b[1] * sy[k] + c[1];
+          const double e2 = a[2] * sx[k] + b[2] * sy[k] + c[2];
+          const bool inside = (e0 + bias[0] >= 0.0) & (e1 + bias[1] >= 0.0) & (e2 + bias[2] >= 0.0) & (k < k1);
+          const float depth = float((e0 * iw0 + e1 * iw1 + e2 * iw2) * inv_area);
+          const bool nearer = inside & (depth > depths[k]);
+          depths[k] = nearer ? depth : depths[k];
+          ids[k] = nearer ? id : ids[k];
+        }
       }
     }
   });

@@ -21,6 +21,7 @@
 namespace lumen {
 
 inline constexpr int kTileSize = 32;  // pixels
+inline constexpr size_t kSampleLanes = 8;  // samples the raster loop takes at once (8 doubles: AVX-512)
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
 inline constexpr uint32_t kSwappedVertices = 0xfffffffeu;  // RasterTriangle::clipped, below
 
@@ -109,11 +110,12 @@ class RasterSetup {
 struct TileVisibility {
   TileRange range;
   int spp;
-  std::vector<uint32_t> id;     // [(y * width + x) * spp + s]
-  std::vector<float> depth;     // 1/w
+  std::vector<uint32_t> id;     // [(y * width + x) * spp + s], then kSampleLanes of padding
+  std::vector<float> depth;     // 1/w (and the padding)
   std::vector<ivec2> position;  // fixed-point screen position of each sample
-  std::vector<double> sample_x, sample_y;  // the same, as doubles (the SIMD edge functions)
+  std::vector<double> sample_x, sample_y;  // the same, as doubles (the SIMD edge functions; and the padding)
   int width() const { return range.x1 - range.x0; }
+  size_t samples() const { return size_t(width()) * size_t(range.y1 - range.y0) * size_t(spp); }
 };
 
 // `footprint`: the share of the pixel, per axis, its samples spread over about its centre (the

@@ -66,7 +66,8 @@ Frame rasterize_all(const ViewGeometry& g, int W, int H, int spp = 1, uint64_t s
     rasterize_tile(setup, t, spp, seed, vis);
     const TileRange r = vis.range;
     EXPECT_EQ(r.x0, setup.tile(t).x0);
-    EXPECT_EQ(vis.id.size(), size_t(r.x1 - r.x0) * (r.y1 - r.y0) * spp);
+    EXPECT_EQ(vis.samples(), size_t(r.x1 - r.x0) * (r.y1 - r.y0) * spp);
+    EXPECT_EQ(vis.id.size(), vis.samples() + kSampleLanes);
     for (int y = r.y0; y < r.y1; ++y)
       for (int x = r.x0; x < r.x1; ++x)
         for (int s = 0; s < spp; ++s) {
@@ -761,7 +762,7 @@ TEST(Rasterizer, CullingHiddenBackFacesKeepsTheVisibility) {
     for (size_t tile = 0; tile < culled.tile_count(); ++tile) {
       rasterize_tile(culled, tile, spp, 5, a);
       rasterize_tile(every, tile, spp, 5, b);
-      for (size_t k = 0; k < a.id.size(); ++k) {
+      for (size_t k = 0; k < a.samples(); ++k) {
         ++samples;
         const bool hit_a = a.id[k] != kNoTriangle, hit_b = b.id[k] != kNoTriangle;
         ASSERT_EQ(hit_a, hit_b) << "view " << view << ": a sample lost or gained its surface";
