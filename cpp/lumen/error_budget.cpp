@@ -233,21 +233,32 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
                           const PixelBuffer& sixteen, double emitter_error) {
   Aliasing a;
+  a.emitters = emitter_error;
   const double r14 = relative_rmse(one, four);
   if (!sixteen.empty()) {
-    const double r416 = relative_rmse(four, sixteen);
+    const double r416 = relative_rmse(four, sixteen), r116 = relative_rmse(one, sixteen);
+    // The three renders' errors e₁, e₄, e₁₆ from their three differences (independent errors:
+    // r_ab² = e_a² + e_b²). One sample sits at the pixel's centre, which errs less on smooth
+    // shading than stratified samples do: e₁ is not on the curve of e₄, e₁₆.
+    const double d14 = r14 * r14, d416 = r416 * r416, d116 = r116 * r116;
+    const double e1 = 0.5 * (d14 + d116 - d416), e4 = 0.5 * (d14 + d416 - d116), e16 = 0.5 * (d116 + d416 - d14);
+    if (e1 > 0.0 && e4 > 0.0) {
+      a.e1 = std::sqrt(e1), a.e4 = std::sqrt(e4);
+      a.beta = e16 > 0.0 ? std::clamp(std::log(a.e4 / std::sqrt(e16)) / std::log(4.0), 0.5, 1.0) : 1.0;
+      return a;
+    }
     a.beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
   }
   a.e1 = one_sample_error(r14, a.beta);
-  a.emitters = emitter_error;
   return a;
 }
 
 int fewest_samples(const Aliasing& a, float budget, double noise) {
   const double b2 = double(budget) * double(budget);
   auto within = [&](int spp) { return a.at(spp) * a.at(spp) + noise / spp <= b2; };
+  if (within(1)) return 1;
   if (!within(256)) return noise > 0.0 ? 0 : 256;
-  int lo = 1, hi = 256;  // the error falls with spp: the first that is within
+  int lo = 2, hi = 256;  // from 2 on, the error falls with spp: the first that is within
   while (lo < hi) {
     const int mid = (lo + hi) / 2;
     if (within(mid)) hi = mid;
@@ -257,8 +268,9 @@ int fewest_samples(const Aliasing& a, float budget, double noise) {
 }
 
 std::string describe(const Aliasing& a, int spp) {
-  return format("%.0f (one sample a pixel errs by %.3g, converging as spp^-%.2f; measured on a quarter of the "
-                "image's area", spp, a.e1, a.beta) +
+  return format("%.0f (one sample a pixel errs by %.3g", spp, a.e1) +
+         (a.e4 > 0.0 ? format(" at its centre, four by %.3g", a.e4) : std::string()) +
+         format(", converging as spp^-%.2f; measured on a quarter of the image's area", a.beta) +
          (a.emitters > a.e1 ? format("; the emitters' outlines err by %.3g, as spp^-0.5)", a.emitters) : ")");
 }
 

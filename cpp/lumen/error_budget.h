@@ -78,6 +78,12 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // to 1.06 times). Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest:
 // when that asks at most one sample more than β = 1 would (sixteen_samples_needed() false),
 // taking it costs less than the 16-sample render, a whole frame's samples at one a pixel.
+// With it, the three errors come apart from the three differences, r_ab² = e_a² + e_b² for
+// independent errors: e₁² = (r₁₄² + r₁₁₆² − r₄₁₆²)/2, and so on. The one sample sits at the
+// pixel's centre, which errs less than stratified samples on smooth shading (cornell.json:
+// 0.022 at one sample, 0.028 at two), so it is not on their curve: the curve is then e₄'s,
+// e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆). Where the differences are not those
+// of independent errors (e₁² or e₄² would be ≤ 0), the model above.
 bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget);
 // The one-sample aliasing of the emitting surfaces' outlines, which a quarter of the area can miss
 // when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
@@ -89,8 +95,12 @@ bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, flo
 double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square);
 struct Aliasing {
   double e1 = 0.0, beta = 0.5;  // one sample's error, and its rate
+  double e4 = 0.0;              // four samples' error, when measured apart: the curve from 2 samples on
   double emitters = 0.0;        // the emitters' outlines' (emitter_outline_error), at rate ½
-  double at(double spp) const { return std::max(e1 * std::pow(spp, -beta), emitters / std::sqrt(spp)); }
+  double at(double spp) const {
+    const double e = e4 > 0.0 && spp > 1.0 ? e4 * std::pow(spp / 4.0, -beta) : e1 * std::pow(spp, -beta);
+    return std::max(e, emitters / std::sqrt(spp));
+  }
 };
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
                           const PixelBuffer& sixteen, double emitter_error);

@@ -112,6 +112,33 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   EXPECT_NEAR(fewest_samples(bright, 0.1f), std::ceil(std::pow(2.0 * e1 / 0.1, 2.0)), 1);
 }
 
+// Independent errors: each render off the converged image by its own zero-mean pattern (Walsh
+// functions, orthogonal to one another), the one sample by less than the curve of the others.
+TEST(ErrorBudget, TheCentredSampleAndTheStratifiedCurveComeApart) {
+  const double e1 = 0.05, e4 = 0.08, beta = 0.75, e16 = e4 * std::pow(4.0, -beta);
+  auto render = [](double e, int bit) {
+    PixelBuffer out(768, 1.0f);
+    for (size_t i = 0; i < out.size(); ++i) out[i] += float(((i >> bit) & 1) ? e : -e);
+    return out;
+  };
+  const PixelBuffer one = render(e1, 0), four = render(e4, 1), sixteen = render(e16, 2);
+  const Aliasing a = measure_aliasing(one, four, sixteen, 0.0);
+  // (each difference is relative to the second render's level, √(1 + e²): e₁, e₄ within 1%, the
+  // small e₁₆, a difference of squares, within 3%)
+  EXPECT_NEAR(a.e1, e1, 0.01 * e1);
+  EXPECT_NEAR(a.e4, e4, 0.01 * e4);
+  EXPECT_NEAR(a.beta, beta, 0.02);
+  EXPECT_NEAR(a.at(1.0), e1, 0.01 * e1);
+  EXPECT_NEAR(a.at(16.0), e16, 0.03 * e16);
+  // One sample is within 0.06; for 0.04 the curve asks 0.08·(s/4)^(-3/4) ≤ 0.04: s ≥ 10.08.
+  EXPECT_EQ(fewest_samples(a, 0.06f), 1);
+  EXPECT_EQ(fewest_samples(a, 0.04f), 11);
+  // The model without the three differences would take e₁ = r₁₄/√(1 + 4^(-2β)) = 0.0896 for one
+  // sample's error (the centred sample's 0.05 with the stratified 0.08): one sample not within 0.06.
+  const Aliasing curve = measure_aliasing(one, four, {}, 0.0);
+  EXPECT_GT(fewest_samples(curve, 0.06f), 1);
+}
+
 TEST(ErrorBudget, TheAreaLightsNoiseSharesTheBudgetWithTheAliasing) {
   Aliasing a;
   a.e1 = 0.2, a.beta = 1.0;
