@@ -141,11 +141,12 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
 // reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
 // geometric normal: not a sliver), operation for operation, as a structure-of-arrays loop.
 // Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
-// shadow_ray_start().
+// shadow_ray_start(). Returns whether every sample is kept (none on the back of a one-sided face).
 template <VertexOrder Order, bool Shadows>
-static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
+static bool reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   const FaceRecord F = face;  // a local copy: its fields stay in registers across the loop
+  uint32_t all = 1;
   const size_t first = out.extend(count);
   const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
   float *bx = out.bx.data() + first, *by = out.by.data() + first, *bz = out.bz.data() + first;
@@ -185,7 +186,9 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
     const float v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
     float g0 = F.ng[0], g1 = F.ng[1], g2 = F.ng[2];
     const bool front = g0 * v0 + g1 * v1 + g2 * v2 >= 0.0f;
-    keep[first + i] = front | F.two_sided;
+    const uint32_t kept = front | F.two_sided;
+    keep[first + i] = kept;
+    all &= kept;
     // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
     const float m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
     const float m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
@@ -224,6 +227,7 @@ static void reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, 
     integer_n[i] = F.integer_n;
     sample[i] = k, triangle[i] = F.triangle, material[i] = F.material;
   }
+  return all != 0;
 }
 
 // If the n samples ids[0, n) are all on triangle `id`, writes their indices k0, k0 + 1, ... to
@@ -292,7 +296,8 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     int32_t record = -1;
   };
   Recent recent[64];
-  sc.runs.clear();
+  sc.runs.resize(run_count);
+  size_t simd_runs = 0;
   const ViewGeometry& g = *f.geometry;
   FaceData face;
   for (uint32_t i = 0; i < run_count; ++i) {
@@ -317,7 +322,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
       }
     }
     if (r.record >= 0) {
-      sc.runs.push_back({uint32_t(r.record), begin, end - begin});
+      sc.runs[simd_runs++] = {uint32_t(r.record), begin, end - begin};
       continue;
     }
     if (face.id != id) load_face(f, id, face);
@@ -336,6 +341,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   // runs).
   const size_t records = sc.faces.size();
   sc.face_start.assign(records + 1, 0);
+  sc.runs.resize(simd_runs);
   for (const auto& run : sc.runs) sc.face_start[run.record + 1] += run.count;
   for (size_t r = 0; r < records; ++r) sc.face_start[r + 1] += sc.face_start[r];
   sc.by_face.resize(sc.face_start[records]);
@@ -349,6 +355,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     std::fill(sc.keep[m].begin(), sc.keep[m].begin() + batches[m].size(), 1u);
   }
   size_t first[3];
+  bool all[3] = {true, true, true};  // every sample of the SIMD path kept, per model
   for (size_t m = 0; m < 3; ++m) first[m] = batches[m].size();
   for (size_t r = 0; r < records; ++r) {
     const FaceRecord& F = sc.faces[r];
@@ -357,21 +364,19 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
     const size_t n = sc.face_start[r + 1] - sc.face_start[r];
     auto face = [&](auto order) {
-      if (shadows) reconstruct_face<decltype(order)::value, true>(F, samples, n, vis, b, keep);
-      else reconstruct_face<decltype(order)::value, false>(F, samples, n, vis, b, keep);
+      return shadows ? reconstruct_face<decltype(order)::value, true>(F, samples, n, vis, b, keep)
+                     : reconstruct_face<decltype(order)::value, false>(F, samples, n, vis, b, keep);
     };
     using Order = VertexOrder;
-    if (F.order == Order::same) face(std::integral_constant<Order, Order::same>());
-    else if (F.order == Order::swapped) face(std::integral_constant<Order, Order::swapped>());
-    else face(std::integral_constant<Order, Order::piece>());
+    if (F.order == Order::same) all[F.model] &= face(std::integral_constant<Order, Order::same>());
+    else if (F.order == Order::swapped) all[F.model] &= face(std::integral_constant<Order, Order::swapped>());
+    else all[F.model] &= face(std::integral_constant<Order, Order::piece>());
   }
   // Its samples on the back of one-sided surfaces (black, unlit) move to the others.
   for (size_t m = 0; m < 3; ++m) {
+    if (all[m]) continue;
     SampleBatch& b = batches[m];
-    bool all = true;
     const uint32_t* keep = sc.keep[m].data();
-    for (size_t i = first[m]; i < b.size(); ++i) all &= keep[i] != 0;
-    if (all) continue;
     for (size_t i = first[m]; i < b.size(); ++i) {
       if (keep[i]) continue;
       surfaces[count] = b.surface(i);
