@@ -31,8 +31,21 @@ std::array<std::vector<float>*, 25> SampleBatch::surface_floats() {
           &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z};
 }
 
+const SampleBatch::Exponents& SampleBatch::exponents() {
+  if (exponents_) return *exponents_;
+  Exponents e;
+  const int32_t first = count_ > 0 ? integer_n[0] : 0;
+  for (size_t i = 0; i < count_; ++i) {  // (&=, not &&: a loop without a branch)
+    e.largest = std::max(e.largest, integer_n[i]);
+    e.integer &= integer_n[i] >= 0;
+    e.uniform &= integer_n[i] == first;
+  }
+  return *(exponents_ = e);
+}
+
 void SampleBatch::reset(size_t capacity) {
   count_ = 0;
+  exponents_.reset();
   if (sample.size() >= capacity) return;
   for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
@@ -44,6 +57,7 @@ void SampleBatch::reset(size_t capacity) {
 }
 
 size_t SampleBatch::extend(size_t count) {
+  exponents_.reset();
   const size_t first = count_;
   count_ += count;
   return first;
@@ -65,6 +79,7 @@ void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start) {
 }
 
 void SampleBatch::keep_only(const uint32_t* keep) {
+  exponents_.reset();
   size_t out = 0;
   for (size_t i = 0; i < count_; ++i) {
     if (!keep[i]) continue;
@@ -161,14 +176,9 @@ void light_batch(SampleBatch& b, const ViewLight& light) {
   }
   if (b.model != BatchModel::lambert) {
     // lobe^n (power.h): squaring in double, every sample through the same bits of n.
-    int32_t largest = 0, smallest = count > 0 ? b.integer_n[0] : 0;
-    bool integer = true;
-    for (size_t i = 0; i < count; ++i) {
-      largest = std::max(largest, b.integer_n[i]);
-      smallest = std::min(smallest, b.integer_n[i]);
-      integer = integer && b.integer_n[i] >= 0;
-    }
-    if (integer && smallest == largest) {
+    const SampleBatch::Exponents& e = b.exponents();
+    const int32_t largest = e.largest;
+    if (e.integer && e.uniform) {
       // One n for the whole batch (one material, or several alike): its bits are the same for
       // every sample, so each step is a plain product, no per-sample choice.
       double *base = b.base.data(), *pw = b.power.data();
@@ -183,7 +193,7 @@ void light_batch(SampleBatch& b, const ViewLight& light) {
         for (size_t i = 0; i < count; ++i) base[i] = base[i] * base[i];
       }
       for (size_t i = 0; i < count; ++i) lobe[i] = float(pw[i]);
-    } else if (integer) {
+    } else if (e.integer) {
       double *base = b.base.data(), *pw = b.power.data();
       const int32_t* m = b.integer_n.data();
       for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]), pw[i] = 1.0;

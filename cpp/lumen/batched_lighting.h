@@ -48,11 +48,19 @@ struct SampleBatch {
   // Keeps the samples whose keep[i] is set, in order.
   void keep_only(const uint32_t* keep);
   SurfaceSample surface(size_t i) const;
+  // The samples' exponents (integer_n): the largest, whether all are integers, whether all are
+  // the same. Found once for the batch's samples, however many lights light them.
+  struct Exponents {
+    int32_t largest = 0;
+    bool integer = true, uniform = true;
+  };
+  const Exponents& exponents();
 
  private:
   friend void light_batch(SampleBatch& b, const ViewLight& light);
   std::array<std::vector<float>*, 25> surface_floats();
   size_t count_ = 0;
+  std::optional<Exponents> exponents_;  // (forgotten when the samples change)
   std::vector<float> E_r, E_g, E_b, NoL, lobe;
   std::vector<double> base, power;
 };

@@ -402,6 +402,31 @@ TEST(BatchedLighting, ReusedBatchMatchesAFreshOne) {
   }
 }
 
+// The exponents' summary follows the samples: found again after each change.
+TEST(BatchedLighting, ExponentsFollowTheSamples) {
+  SampleBatch b;
+  b.model = BatchModel::phong;
+  b.reset(8);
+  auto push = [&](float n) { b.push(surface_at(0, vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, 0, 1), rgb(1), rgb(1)), n, vec3(0.0f)); };
+  for (int i = 0; i < 3; ++i) push(8.0f);
+  EXPECT_TRUE(b.exponents().uniform && b.exponents().integer);
+  EXPECT_EQ(b.exponents().largest, 8);
+  push(16.0f);
+  EXPECT_FALSE(b.exponents().uniform);
+  EXPECT_TRUE(b.exponents().integer);
+  EXPECT_EQ(b.exponents().largest, 16);
+  const uint32_t keep[4] = {1, 1, 1, 0};
+  b.keep_only(keep);
+  EXPECT_TRUE(b.exponents().uniform);
+  EXPECT_EQ(b.exponents().largest, 8);
+  push(2.5f);  // not an integer: std::pow
+  EXPECT_FALSE(b.exponents().integer);
+  b.reset(8);
+  push(1.0f);
+  EXPECT_TRUE(b.exponents().uniform && b.exponents().integer);
+  EXPECT_EQ(b.exponents().largest, 1);
+}
+
 // Edge cases one at a time, with the values the scalar path is known to give.
 TEST(BatchedLighting, EdgeCasesHaveTheExpectedValues) {
   PointLight pl;
