@@ -243,23 +243,15 @@ static bool extend_run(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0
   return true;
 }
 
-void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
-                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
-                      bool shadows) {
+// The tile's visible samples in 4x4-pixel blocks (so that the shadow rays of neighbouring
+// samples stay together), into sc.visible, as runs of samples on one triangle (sc.run_id,
+// sc.run_begin); returns the number of runs. A block's row of 4·spp samples at once where all
+// are on the triangle of the run before (most rows on triangles larger than a pixel), else sample
+// by sample without a branch (on triangles of a pixel or two, where a branch would be
+// mispredicted at every other sample). A run goes on across samples that no triangle covers.
+static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) {
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
-  const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
-  if (surfaces.size() < max_samples) surfaces.resize(max_samples);
-  count = 0;
-  sc.faces.clear();
-  for (size_t m = 0; m < 3; ++m) {
-    batches[m].model = BatchModel(m);
-    batches[m].reset(max_samples);
-  }
-  // 1. The visible samples in 4x4-pixel blocks, as runs of samples on one triangle: a block's
-  // row of 4·spp samples at once where all are on the triangle of the run before (most rows on
-  // triangles larger than a pixel), else sample by sample without a branch (on triangles of a
-  // pixel or two, where a branch would be mispredicted at every other sample). A run goes on
-  // across samples that no triangle covers.
+  const size_t max_samples = vis.samples();
   if (sc.visible.size() < max_samples) sc.visible.resize(max_samples);
   if (sc.run_id.size() < max_samples + 1) sc.run_id.resize(max_samples + 1), sc.run_begin.resize(max_samples + 1);
   uint32_t *visible = sc.visible.data(), *run_id = sc.run_id.data(), *run_begin = sc.run_begin.data();
@@ -286,6 +278,23 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
         }
       }
   run_begin[run_count] = visible_count;
+  return run_count;
+}
+
+void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
+                      bool shadows) {
+  const size_t max_samples = vis.samples();
+  if (surfaces.size() < max_samples) surfaces.resize(max_samples);
+  count = 0;
+  sc.faces.clear();
+  for (size_t m = 0; m < 3; ++m) {
+    batches[m].model = BatchModel(m);
+    batches[m].reset(max_samples);
+  }
+  // 1. The visible samples, in runs on one triangle.
+  const uint32_t run_count = find_runs(vis, sc);
+  const uint32_t *visible = sc.visible.data(), *run_id = sc.run_id.data(), *run_begin = sc.run_begin.data();
 
   // 2. Run by run, its face: loaded once while it stays among the faces met lately (a tile's
   // samples come back to the same few faces, block after block), with whether its samples take
