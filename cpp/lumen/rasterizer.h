@@ -21,7 +21,7 @@
 namespace lumen {
 
 inline constexpr int kTileSize = 32;  // pixels
-inline constexpr size_t kSampleLanes = 8;  // samples the raster loop takes at once (8 doubles: AVX-512)
+inline constexpr size_t kSampleLanes = 8;  // samples the raster loop takes at once (8 doubles: 2 AVX2 registers)
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
 inline constexpr uint32_t kSwappedVertices = 0xfffffffeu;  // RasterTriangle::clipped, below
 
