@@ -230,6 +230,12 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
   return std::sqrt(sum / (12.0 * pixels * image_mean_square));
 }
 
+// The rate β of an error that falls from `before` to `after` over four times the samples,
+// before·4^(-β) = after, clamped to [½, 1].
+static double rate_over_four_times(double before, double after) {
+  return std::clamp(std::log(before / after) / std::log(4.0), 0.5, 1.0);
+}
+
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
                           const PixelBuffer& sixteen, double emitter_error) {
   Aliasing a;
@@ -244,10 +250,10 @@ Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
     const double e1 = 0.5 * (d14 + d116 - d416), e4 = 0.5 * (d14 + d416 - d116), e16 = 0.5 * (d116 + d416 - d14);
     if (e1 > 0.0 && e4 > 0.0) {
       a.e1 = std::sqrt(e1), a.e4 = std::sqrt(e4);
-      a.beta = e16 > 0.0 ? std::clamp(std::log(a.e4 / std::sqrt(e16)) / std::log(4.0), 0.5, 1.0) : 1.0;
+      a.beta = e16 > 0.0 ? rate_over_four_times(a.e4, std::sqrt(e16)) : 1.0;
       return a;
     }
-    a.beta = r14 > 0.0 && r416 > 0.0 ? std::clamp(-std::log(r416 / r14) / std::log(4.0), 0.5, 1.0) : 1.0;
+    a.beta = r14 > 0.0 && r416 > 0.0 ? rate_over_four_times(r14, r416) : 1.0;
   }
   a.e1 = one_sample_error(r14, a.beta);
   return a;

@@ -139,7 +139,7 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   const int w = r.x1 - r.x0, h = r.y1 - r.y0;
   vis.range = r;
   vis.spp = spp;
-  const size_t n = size_t(w) * size_t(h) * size_t(spp);
+  const size_t n = vis.samples();
   // (with kSampleLanes more: the raster loop below reads and writes whole groups of samples)
   vis.id.assign(n + kSampleLanes, kNoTriangle);
   vis.depth.assign(n + kSampleLanes, 0.0f);

@@ -56,17 +56,16 @@ void prepare_materials(FrameShading& f, const mat4& view_from_world) {
   for (const Material& m : scene.materials) any = any || m.wants_spectral();
   int bins = scene.render.spectral > 0 ? scene.render.spectral : (any ? kDefaultSpectralBins : 0);
   f.spectral = SpectralSampling(bins);
-  for (const Material& m : scene.materials) {
+  for (uint32_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
     f.material_tangent.push_back(m.tangent_world ? std::optional<vec3>(glm::normalize(mat3(view_from_world) * *m.tangent_world))
                                                  : std::nullopt);
     const bool spectral = bins > 0 && (scene.render.spectral > 0 || m.wants_spectral());
     f.spectral_material.push_back(spectral ? SpectralMaterial(m, f.spectral) : SpectralMaterial());
     f.material_batch.push_back(spectral ? std::nullopt : batch_model(m));
     f.material_exponent.push_back(specular_exponent(m));
-  }
-  for (uint32_t mi = 0; mi < scene.materials.size(); ++mi) {
-    f.material_base.push_back(emission_and_ambient(f, mi, scene.materials[mi].kd));
-    f.textured_batch = f.textured_batch || (f.material_batch[mi] && scene.materials[mi].textured());
+    f.material_base.push_back(emission_and_ambient(f, mi, m.kd));  // (its spectral parameters, just set)
+    f.textured_batch = f.textured_batch || (f.material_batch[mi] && m.textured());
   }
 }
 
@@ -354,7 +353,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
   const int w = vis.width(), h = vis.range.y1 - vis.range.y0, spp = vis.spp;
-  const size_t max_samples = size_t(w) * size_t(h) * size_t(spp);
+  const size_t max_samples = vis.samples();
   // The visible samples: those lit in batches in sc.batches, the others in sc.surfaces[0, count).
   size_t& count = sc.surface_count;
   count = 0;
