@@ -33,9 +33,12 @@ inline float polygon_irradiance_factor(vec3 x, vec3 n, const vec3* poly, int cou
     if ((da >= 0.0f) != (db >= 0.0f)) clipped[m++] = a + (da / (da - db)) * (b - a);
   }
   if (m < 3) return 0.0f;
+  // The unit directions v_i, each found once (it begins one edge and ends the one before).
+  dvec3 v[2 * kMaxIrradiancePolygon + 2];
+  for (int i = 0; i < m; ++i) v[i] = glm::normalize(dvec3(clipped[i] - x));
   double sum = 0.0;
   for (int i = 0; i < m; ++i) {
-    dvec3 a = glm::normalize(dvec3(clipped[i] - x)), b = glm::normalize(dvec3(clipped[(i + 1) % m] - x));
+    const dvec3 a = v[i], b = v[i + 1 == m ? 0 : i + 1];
     dvec3 c = glm::cross(a, b);
     double len = glm::length(c);
     if (!(len > 0.0)) continue;
