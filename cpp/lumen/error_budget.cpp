@@ -7,6 +7,7 @@
 
 #include "batched_lighting.h"
 #include "materials/fresnel.h"
+#include "sample_pattern.h"
 
 namespace lumen {
 
@@ -76,7 +77,7 @@ static vec3 closest_point_on_triangle(vec3 p, vec3 a, vec3 b, vec3 c) {
 int adaptive_sample_count(float omega, int spp, float budget) {
   const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
   const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
-  return int(std::clamp(std::ceil(n), 8.0, 1024.0));
+  return std::min(1024, well_stratified_count(int(std::clamp(std::ceil(n), 8.0, 1024.0))));
 }
 
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
@@ -170,6 +171,20 @@ static double relative_rmse(const PixelBuffer& a, const PixelBuffer& ref) {
     diff += d * d, sum += double(ref[i]) * double(ref[i]);
   }
   return sum > 0.0 ? std::sqrt(diff / sum) : 0.0;
+}
+
+double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b) {
+  const size_t pixels = std::min(a.size(), b.size()) / 3;
+  double sum = 0.0, sum_sq = 0.0;  // of each pixel's squared difference (its channels together)
+  for (size_t p = 0; p < pixels; ++p) {
+    double d2 = 0.0;
+    for (size_t c = 3 * p; c < 3 * p + 3; ++c) d2 += (double(a[c]) - double(b[c])) * (double(a[c]) - double(b[c]));
+    sum += d2, sum_sq += d2 * d2;
+  }
+  if (pixels < 2 || !(sum > 0.0)) return 0.0;
+  const double n = double(pixels), mean = sum / n;
+  const double variance = std::max(0.0, (sum_sq - n * mean * mean) / (n - 1.0));
+  return std::sqrt(variance / n) / mean;
 }
 
 // e₁ from r₁₄ for a convergence rate β.
@@ -270,13 +285,13 @@ int fewest_samples(const Aliasing& a, float budget, double noise) {
     if (within(mid)) hi = mid;
     else lo = mid + 1;
   }
-  return lo;
+  return std::min(256, well_stratified_count(lo));  // (the model's curve is that of stratified samples)
 }
 
 std::string describe(const Aliasing& a, int spp) {
   return format("%.0f (one sample a pixel errs by %.3g", spp, a.e1) +
          (a.e4 > 0.0 ? format(" at its centre, four by %.3g", a.e4) : std::string()) +
-         format(", converging as spp^-%.2f; measured on a quarter of the image's area", a.beta) +
+         format(", converging as spp^-%.2f; measured on %.3g of the image's area", a.beta, a.area) +
          (a.emitters > a.e1 ? format("; the emitters' outlines err by %.3g, as spp^-0.5)", a.emitters) : ")");
 }
 

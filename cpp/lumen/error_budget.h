@@ -16,7 +16,7 @@
 //                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
 //                the material's exponent n (the interpolation error of a quadratic), and cheaper:
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
-//   pixels       samples per pixel from the aliasing measured on a quarter of the frame's area;
+//   pixels       samples per pixel from the aliasing measured on an eighth of the frame's area;
 //   spheres      tessellation_px from the share of the image along their outlines and their
 //                contrast (an emitting sphere its own);
 //   shadows      no BVH and no shadow ray when nothing can occlude: a lone sphere or plane.
@@ -70,14 +70,14 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
                            float budget, std::string& choice);
 
 // Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and
-// 16 samples, each pixel's spread over its central half per axis (the pixels of a half-resolution
-// image, on a quarter of the frame's area). With the error e(s) = e₁·s^(-β) of s stratified
-// samples (β = 1/2 for noise-like detail, 3/4 for edges, up to 1), the relative RMSEs between
-// them are r₁₄ = e₁·√(1 + 4^(-2β)) and r₄₁₆ = 4^(-β)·r₁₄: so β = −log₄(r₄₁₆/r₁₄), clamped to
-// [½, 1], and e₁, taken for the frame's (at edges its pixels' is up to √2 less; on scenes/ 0.5
-// to 1.06 times). Without the 16-sample render (`sixteen` empty) β is taken as ½, the slowest:
-// when that asks at most one sample more than β = 1 would (sixteen_samples_needed() false),
-// taking it costs less than the 16-sample render, a whole frame's samples at one a pixel.
+// 16 samples, each pixel's spread over √2 of the frame's pixels per axis (pixels √2 times the
+// frame's, on an eighth of its area: renderer.cpp's aliasing_pass). With the error
+// e(s) = e₁·s^(-β) of s stratified samples (β = 1/2 for noise-like detail, 3/4 for edges, up to
+// 1), the relative RMSEs between them are r₁₄ = e₁·√(1 + 4^(-2β)) and r₄₁₆ = 4^(-β)·r₁₄: so
+// β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁, taken for the frame's (0.71 to 0.84 times
+// that, from edges to smooth shading). Without the 16-sample render (`sixteen` empty) β is taken
+// as ½, the slowest: when that asks at most one sample more than β = 1 would
+// (sixteen_samples_needed() false), taking it costs less than the 16-sample render.
 // With it, the three errors come apart from the three differences, r_ab² = e_a² + e_b² for
 // independent errors: e₁² = (r₁₄² + r₁₁₆² − r₄₁₆²)/2, and so on. The one sample sits at the
 // pixel's centre, which errs less than stratified samples on smooth shading (cornell.json:
@@ -85,7 +85,12 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆). Where the differences are not those
 // of independent errors (e₁² or e₄² would be ≤ 0), the model above.
 bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget);
-// The one-sample aliasing of the emitting surfaces' outlines, which a quarter of the area can miss
+// The relative standard error of the mean square difference between two RGB images, as an
+// estimate of the frame's from a sample of its pixels: √(var(d²)/n)/mean(d²) over the n pixels'
+// squared differences d² (0 where they do not differ). Large where a few pixels hold the
+// difference: a small object's outline, met by a handful of the measuring passes' pixels.
+double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b);
+// The one-sample aliasing of the emitting surfaces' outlines, which an eighth of the area can miss
 // when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
 // by c − [c > ½], 1/12 in mean square, times the contrast Le² (mean over the channels) over the
 // image's mean square L̄²; the relative RMSE is √(Σ ℓ·Le² / (12·W·H·L̄²)), ℓ the outline's pixels
@@ -97,6 +102,7 @@ struct Aliasing {
   double e1 = 0.0, beta = 0.5;  // one sample's error, and its rate
   double e4 = 0.0;              // four samples' error, when measured apart: the curve from 2 samples on
   double emitters = 0.0;        // the emitters' outlines' (emitter_outline_error), at rate ½
+  double area = 0.125;          // the share of the frame's area the passes measured (for describe)
   double at(double spp) const {
     const double e = e4 > 0.0 && spp > 1.0 ? e4 * std::pow(spp / 4.0, -beta) : e1 * std::pow(spp, -beta);
     return std::max(e, emitters / std::sqrt(spp));

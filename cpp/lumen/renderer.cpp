@@ -299,31 +299,35 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   return image;
 }
 
-// A copy of the scene at a quarter of its resolution (at least 8 pixels a side, if it has them),
+// A copy of the scene at 1/divisor of its resolution (at least 8 pixels a side, if it has them),
 // for the budget's measuring passes.
-static Scene quarter_of(const Scene& scene, int spp) {
+static Scene reduced(const Scene& scene, int spp, int divisor = 4) {
   Scene q = scene;
-  q.render.width = std::max(std::min(8, scene.render.width), scene.render.width / 4);
-  q.render.height = std::max(std::min(8, scene.render.height), scene.render.height / 4);
+  q.render.width = std::max(std::min(8, scene.render.width), scene.render.width / divisor);
+  q.render.height = std::max(std::min(8, scene.render.height), scene.render.height / divisor);
   q.render.spp = spp;
   q.render.automatic_quality = false;
   return q;
 }
 
-// The same for measuring aliasing alone: a pixel's samples spread over its central half per axis,
-// as over a pixel of an image at half the resolution (the aliasing of the frame's own pixels,
-// up to √2 more at edges; a quarter-resolution pixel's was 0.2 to 0.65 times the frame's, and
-// the frame's pixels alone, a sixteenth of them, miss a small bright light's outline).
+// The same for measuring aliasing alone: a pixel's samples spread over kMeasuringFootprint of the
+// frame's pixels per axis about its centre, on an eighth of the frame's area. A pixel f times as
+// wide errs f^k times as much, k = ½ at edges (f times as many pixels cross them), 1 on smooth
+// shading (its variation across the pixel): measured at f = √2, the frame's error is 0.71 to 0.84
+// times what is read. (At f = 2, a quarter of the area, 0.5 to 0.71 times: the choices took up to
+// twice the samples needed, cornell.json's 35 for 16 at ε = 0.003; at f = 1, a sixteenth of the
+// area, too few of the frame's pixels: cornell.json's e₄ read 0.0094 against 0.0108.)
 // Without the noise of the area lights' point sets: a
 // polygonal light takes its closed form, unshadowed, and its specular lobe the same 4 points at
 // every sample; the others become a point light at their centre with their on-axis intensity
 // Le·A, casting no shadow (their own surface would hide it). (Soft shadows alias little; what is
 // measured is the edges of surfaces, highlights, textures.)
-static Scene aliasing_pass(const Scene& scene, int spp) {
-  Scene q = quarter_of(scene, spp);
+static constexpr float kMeasuringFootprint = 1.41421356f;  // √2
+static Scene aliasing_pass(const Scene& scene, int spp, int divisor = 4) {
+  Scene q = reduced(scene, spp, divisor);
   q.render.one_light_pattern = true;
-  q.render.sample_footprint = 2.0f * vec2(float(q.render.width) / float(scene.render.width),
-                                          float(q.render.height) / float(scene.render.height));
+  q.render.sample_footprint = kMeasuringFootprint * vec2(float(q.render.width) / float(scene.render.width),
+                                                         float(q.render.height) / float(scene.render.height));
   for (Light& l : q.lights) {
     auto* a = std::get_if<AreaLight>(&l.model);
     if (!a) continue;
@@ -422,18 +426,29 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
     choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
   }
-  // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples.
+  // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples; at half the
+  // resolution, on 4 times the pixels, where the difference of the first two rests on too few
+  // of them (its relative standard error over kMostUncertain, 1/√8: 8 pixels' worth or fewer;
+  // a small sphere's outline in a 64 x 48 frame read 0.37, and its e₄ a quarter of the truth).
   const float pixels = 0.55f * share, lights = sampled_lights ? 0.55f * share : 0.0f;
   double image_mean_square = 0.0;
   Aliasing aliasing;
   {
-    const Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
+    constexpr double kMostUncertain = 0.35;
+    int divisor = 4;
+    Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
+    Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
+    if (difference_uncertainty(one.pixels, four.pixels) > kMostUncertain && one.width < scene.render.width / 2) {
+      divisor = 2;
+      one = render_frame(aliasing_pass(chosen, 1, divisor), nullptr, {}, nullptr, {});
+      four = render_frame(aliasing_pass(chosen, 4, divisor), nullptr, {}, nullptr, {});
+    }
     image_mean_square = mean_square_of(one);
-    const Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
     const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
-                              ? render_frame(aliasing_pass(chosen, 16), nullptr, {}, nullptr, {}) : Image{};
+                              ? render_frame(aliasing_pass(chosen, 16, divisor), nullptr, {}, nullptr, {}) : Image{};
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
                                 emitter_outline_error(chosen, transforms, image_mean_square));
+    aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
   }
   if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
   // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
@@ -441,7 +456,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   PilotPass pilot;
   double noise = 0.0;
   if (sampled_lights) {
-    Scene q = quarter_of(chosen, 1);
+    Scene q = reduced(chosen, 1);
     q.render.automatic_quality = true;  // (its lights take their pilots)
     pilot.measuring = true;
     pilot.image_level = image_mean_square / double(sampled);

@@ -48,6 +48,11 @@ static int cell_columns(int n) {
   return m;
 }
 
+int well_stratified_count(int n) {
+  for (int c = std::max(n, 1);; ++c)
+    if (c / cell_columns(c) <= 2 * cell_columns(c)) return c;
+}
+
 // Point s of the pattern p of n = m·k points.
 static vec2 stratified_point(int s, int m, int k, uint32_t p) {
   int sx = int(permute(unsigned(s % m), unsigned(m), p * 0xa511e9b3u));

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lumen/error_budget.h"
+#include "lumen/sample_pattern.h"
 #include "lumen/camera.h"
 #include "lumen/materials/fresnel.h"
 
@@ -50,13 +51,13 @@ TEST(ErrorBudget, FresnelIsSchlicksOnlyWithinTheBudget) {
 }
 
 TEST(ErrorBudget, AdaptiveSampleCountGrowsWithTheSolidAngleAndShrinksWithTheBudget) {
-  // N = ⌈0.17/ε · clamp(√(Ω/0.1), ½, 4) / spp⌉ in [8, 1024].
-  EXPECT_EQ(adaptive_sample_count(0.1f, 1, 0.013f), 14);   // 13.08
-  EXPECT_EQ(adaptive_sample_count(0.4f, 1, 0.013f), 27);   // 26.15: twice the spread
+  // N = ⌈0.17/ε · clamp(√(Ω/0.1), ½, 4) / spp⌉ in [8, 1024], then the next well-stratified count.
+  EXPECT_EQ(adaptive_sample_count(0.1f, 1, 0.013f), 15);   // 13.08: 14 is 2 x 7, 15 3 x 5
+  EXPECT_EQ(adaptive_sample_count(0.4f, 1, 0.013f), 28);   // 26.15: twice the spread (27 is 3 x 9)
   EXPECT_EQ(adaptive_sample_count(0.1f, 1, 0.1f), 8);      // the floor
-  EXPECT_EQ(adaptive_sample_count(10.0f, 1, 0.0011f), 619);  // 618.2: Ω's factor capped at 4
+  EXPECT_EQ(adaptive_sample_count(10.0f, 1, 0.0011f), 620);  // 618.2: Ω's factor capped at 4 (20 x 31)
   EXPECT_EQ(adaptive_sample_count(10.0f, 1, 1e-4f), 1024);  // the cap
-  EXPECT_EQ(adaptive_sample_count(0.1f, 4, 0.001f), 43);    // a pixel's spp samples share the work
+  EXPECT_EQ(adaptive_sample_count(0.1f, 4, 0.001f), 45);    // a pixel's spp samples share the work (43: 1 x 43)
   int last = 0;
   for (float omega = 1e-4f; omega < 7.0f; omega *= 2.0f) {
     const int n = adaptive_sample_count(omega, 1, 0.003f);
@@ -98,7 +99,7 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   EXPECT_NEAR(a.beta, beta, 1e-3);
   EXPECT_NEAR(a.e1, e1, 1e-4);
   for (float budget : {0.1f, 0.01f, 0.003f}) {
-    const int expected = int(std::min(256.0, std::ceil(std::pow(e1 / budget, 1.0 / beta))));
+    const int expected = std::min(256, well_stratified_count(int(std::ceil(std::pow(e1 / budget, 1.0 / beta)))));
     EXPECT_NEAR(fewest_samples(a, budget), expected, 1) << budget;
   }
   // Without the 16-sample render β is ½, the slowest: never fewer samples than with it.
@@ -109,7 +110,7 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   bright.emitters = 10.0 * e1;
   EXPECT_EQ(fewest_samples(bright, 0.01f), 256);  // (10·0.177/0.01)² > 256: the cap
   bright.emitters = 2.0 * e1;
-  EXPECT_NEAR(fewest_samples(bright, 0.1f), std::ceil(std::pow(2.0 * e1 / 0.1, 2.0)), 1);
+  EXPECT_NEAR(fewest_samples(bright, 0.1f), well_stratified_count(int(std::ceil(std::pow(2.0 * e1 / 0.1, 2.0)))), 1);
 }
 
 // Independent errors: each render off the converged image by its own zero-mean pattern (Walsh
@@ -130,20 +131,37 @@ TEST(ErrorBudget, TheCentredSampleAndTheStratifiedCurveComeApart) {
   EXPECT_NEAR(a.beta, beta, 0.02);
   EXPECT_NEAR(a.at(1.0), e1, 0.01 * e1);
   EXPECT_NEAR(a.at(16.0), e16, 0.03 * e16);
-  // One sample is within 0.06; for 0.04 the curve asks 0.08·(s/4)^(-3/4) ≤ 0.04: s ≥ 10.08.
+  // One sample is within 0.06; for 0.04 the curve asks 0.08·(s/4)^(-3/4) ≤ 0.04: s ≥ 10.08, 12
+  // the first well-stratified count (11 is prime).
   EXPECT_EQ(fewest_samples(a, 0.06f), 1);
-  EXPECT_EQ(fewest_samples(a, 0.04f), 11);
+  EXPECT_EQ(fewest_samples(a, 0.04f), 12);
   // The model without the three differences would take e₁ = r₁₄/√(1 + 4^(-2β)) = 0.0896 for one
   // sample's error (the centred sample's 0.05 with the stratified 0.08): one sample not within 0.06.
   const Aliasing curve = measure_aliasing(one, four, {}, 0.0);
   EXPECT_GT(fewest_samples(curve, 0.06f), 1);
 }
 
+// The relative standard error of a mean square difference: none where every pixel differs alike,
+// 1 where one pixel holds it all, about 1/√k where k do.
+TEST(ErrorBudget, TheDifferenceIsUncertainWhereFewPixelsHoldIt) {
+  const PixelBuffer ref(3 * 400, 1.0f);
+  EXPECT_NEAR(difference_uncertainty(offset_by(ref, 0.1), ref), 0.0, 1e-6);
+  EXPECT_EQ(difference_uncertainty(ref, ref), 0.0);  // (no difference: nothing to be unsure of)
+  for (int k : {1, 4, 16, 64}) {
+    PixelBuffer img(ref);
+    for (int p = 0; p < k; ++p) img[size_t(3 * p * (400 / k))] += 0.5f;  // k pixels, spread out
+    const double n = 400.0, expected = std::sqrt((n - k) / (k * (n - 1.0)));  // √(var/n)/mean, exactly
+    EXPECT_NEAR(difference_uncertainty(img, ref), expected, 1e-6) << k;
+    EXPECT_NEAR(difference_uncertainty(img, ref), 1.0 / std::sqrt(double(k)), 0.1 / std::sqrt(double(k))) << k;
+  }
+}
+
 TEST(ErrorBudget, TheAreaLightsNoiseSharesTheBudgetWithTheAliasing) {
   Aliasing a;
   a.e1 = 0.2, a.beta = 1.0;
-  // e₁²/s² + noise/s ≤ ε²: with noise 0.01 and ε = 0.05, s = 7 (0.00082 + 0.00143 ≤ 0.0025; 6 gives 0.00278).
-  EXPECT_EQ(fewest_samples(a, 0.05f, 0.01), 7);
+  // e₁²/s² + noise/s ≤ ε²: with noise 0.01 and ε = 0.05, s ≥ 7 (0.00082 + 0.00143 ≤ 0.0025; 6 gives
+  // 0.00278), 8 the first well-stratified count.
+  EXPECT_EQ(fewest_samples(a, 0.05f, 0.01), 8);
   EXPECT_EQ(fewest_samples(a, 0.05f, 0.0), 4);
   EXPECT_EQ(fewest_samples(a, 0.001f, 1.0), 0);  // not within 256 samples
 }
@@ -152,8 +170,9 @@ TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {
   const PixelBuffer four(300, 1.0f);
   const PixelBuffer one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
   EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f));  // 1 sample either way
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f));  // 3 (β = ½) against 2
-  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f));   // 20 against 5
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f));  // 2 (β = ½: 1.25) against 2
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.03f));   // 4 (β = ½: 2.2; 3 is 1 x 3) against 2
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f));   // 20 against 6 (5 is 1 x 5)
 }
 
 TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <set>
 #include <vector>
@@ -195,4 +196,42 @@ TEST(SamplePattern, AllOffsetsOfARowAtOnce) {
             ASSERT_EQ(row[size_t(j * spp + s)], sample_offset(x0 + j, 7, s, spp, seed))
                 << "spp " << spp << ", pixel " << x0 + j << ", sample " << s << ", seed " << seed;
       }
+}
+
+// The RMS error of n points' estimate of the area under a slanted edge (a soft shadow's or a
+// silhouette's), over 4000 patterns.
+static double edge_coverage_rms(int n) {
+  const auto below = [](vec2 u) { return u.y < 0.21f + 0.57f * u.x; };  // area 0.21 + 0.285
+  double sum = 0.0;
+  for (uint32_t p = 0; p < 4000; ++p) {
+    int inside = 0;
+    for (int s = 0; s < n; ++s) inside += below(stratified_sample(s, n, pattern_hash(int(p), 3, 0, 11)));
+    const double e = double(inside) / n - 0.495;
+    sum += e * e;
+  }
+  return std::sqrt(sum / 4000.0);
+}
+
+// A prime count's cells are 1 x n: stratified in x and y alone, not in the plane, it errs at an
+// edge as a square of half as many points does (17 as 9, 11 more than 9); the error budget's
+// counts are the well-stratified ones, cells at most twice as long as wide.
+TEST(SamplePattern, APrimeCountErrsAtAnEdgeMoreThanAWellStratifiedOne) {
+  const double e9 = edge_coverage_rms(9), e11 = edge_coverage_rms(11), e16 = edge_coverage_rms(16),
+               e17 = edge_coverage_rms(17), e18 = edge_coverage_rms(18);  // 0.066 0.084 0.050 0.065 0.041
+  EXPECT_GT(e17, 0.95 * e9);
+  EXPECT_GT(e11, 1.15 * e9);
+  EXPECT_GT(e17, 1.2 * e16);
+  EXPECT_GT(e17, 1.4 * e18);
+  const std::vector<int> first = {1, 2, 4, 4, 6, 6, 8, 8, 9, 12, 12, 12, 15, 15, 15, 16, 18, 18, 20, 20};
+  for (int n = 1; n <= 20; ++n) EXPECT_EQ(well_stratified_count(n), first[size_t(n - 1)]) << n;
+  for (int n = 1; n <= 1024; ++n) {
+    const int c = well_stratified_count(n);
+    int m = int(std::sqrt(double(c)));
+    while (c % m != 0) --m;
+    EXPECT_GE(c, n);
+    EXPECT_LE(c / m, 2 * m) << n;
+    EXPECT_LE(c, n + n / 4 + 2) << n;  // (never far above)
+  }
+  EXPECT_EQ(well_stratified_count(256), 256);
+  EXPECT_EQ(well_stratified_count(1024), 1024);
 }
