@@ -210,10 +210,10 @@ static double outline_px(const Object& sphere, const FrameTransforms& t) {
   return 2.0 * glm::pi<double>() * std::min(double(sphere_outline_px(sphere, t)), 1e5);
 }
 
-double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square) {
-  if (!(image_mean_square > 0.0)) return 0.0;
+EmitterOutlines emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square) {
+  if (!(image_mean_square > 0.0)) return {};
   const double half_w = 0.5 * scene.render.width, half_h = 0.5 * scene.render.height;
-  double sum = 0.0;  // Σ ℓ·Le²
+  double spheres = 0.0, polygons = 0.0;  // Σ ℓ·Le² of each kind
   for (const Object& o : scene.objects) {
     const double le2 = emission_squared(scene, o);
     if (!(le2 > 0.0)) continue;
@@ -239,10 +239,10 @@ double emitter_outline_error(const Scene& scene, const FrameTransforms& t, doubl
       lo = glm::max(lo, glm::dvec2(-half_w, -half_h)), hi = glm::min(hi, glm::dvec2(half_w, half_h));
       if (hi.x > lo.x && hi.y > lo.y) outline = 2.0 * ((hi.x - lo.x) + (hi.y - lo.y));
     }
-    sum += outline * le2;
+    (o.mesh ? polygons : spheres) += outline * le2;
   }
   const double pixels = double(scene.render.width) * double(scene.render.height);
-  return std::sqrt(sum / (12.0 * pixels * image_mean_square));
+  return {std::sqrt(spheres / (12.0 * pixels * image_mean_square)), std::sqrt(polygons / (12.0 * pixels * image_mean_square))};
 }
 
 // The rate β of an error that falls from `before` to `after` over four times the samples,
@@ -252,9 +252,9 @@ static double rate_over_four_times(double before, double after) {
 }
 
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
-                          const PixelBuffer& sixteen, double emitter_error) {
+                          const PixelBuffer& sixteen, EmitterOutlines emitters) {
   Aliasing a;
-  a.emitters = emitter_error;
+  a.emitters = emitters;
   const double r14 = relative_rmse(one, four);
   if (!sixteen.empty()) {
     const double r416 = relative_rmse(four, sixteen), r116 = relative_rmse(one, sixteen);
@@ -292,7 +292,8 @@ std::string describe(const Aliasing& a, int spp) {
   return format("%.0f (one sample a pixel errs by %.3g", spp, a.e1) +
          (a.e4 > 0.0 ? format(" at its centre, four by %.3g", a.e4) : std::string()) +
          format(", converging as spp^-%.2f; measured on %.3g of the image's area", a.beta, a.area) +
-         (a.emitters > a.e1 ? format("; the emitters' outlines err by %.3g, as spp^-0.5)", a.emitters) : ")");
+         (a.emitters.spheres > a.e1 ? format("; the emitting spheres' outlines err by %.3g, as spp^-0.5", a.emitters.spheres) : "") +
+         (a.emitters.polygons > a.e1 ? format("; the emitting polygons' edges err by %.3g, as spp^-0.75", a.emitters.polygons) : "") + ")";
 }
 
 bool has_sphere(const Scene& scene, bool emitting) {

@@ -94,22 +94,27 @@ double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b);
 // when they are small and bright: an edge pixel's coverage c against a sample at its centre errs
 // by c − [c > ½], 1/12 in mean square, times the contrast Le² (mean over the channels) over the
 // image's mean square L̄²; the relative RMSE is √(Σ ℓ·Le² / (12·W·H·L̄²)), ℓ the outline's pixels
-// (2πρ for a sphere, the perimeter of the projected bounding box otherwise). Taken to fall as
-// spp^(-1/2), the slowest rate: a straight edge's would be spp^(-3/4) (Mitchell 1996), but a
-// sphere light 2 pixels across fell as spp^(-0.55) from 4 to 16 samples.
-double emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square);
+// (2πρ for a sphere, the perimeter of the projected bounding box otherwise). A polygon's straight
+// edges fall as spp^(-3/4) (Mitchell 1996; cornell_area.json's ceiling light: as spp^(-0.81)
+// from 1 to 4 samples, spp^(-0.93) from 4 to 16); a sphere's outline is taken to fall as
+// spp^(-1/2), the slowest rate: curved at the pixel's scale, a sphere light 2 pixels across fell
+// as spp^(-0.55) from 4 to 16 samples.
+struct EmitterOutlines {
+  double spheres = 0.0, polygons = 0.0;  // the one-sample relative RMSEs of each kind
+};
+EmitterOutlines emitter_outline_error(const Scene& scene, const FrameTransforms& t, double image_mean_square);
 struct Aliasing {
   double e1 = 0.0, beta = 0.5;  // one sample's error, and its rate
   double e4 = 0.0;              // four samples' error, when measured apart: the curve from 2 samples on
-  double emitters = 0.0;        // the emitters' outlines' (emitter_outline_error), at rate ½
+  EmitterOutlines emitters;     // the emitters' outlines' (emitter_outline_error), at rates ½ and ¾
   double area = 0.125;          // the share of the frame's area the passes measured (for describe)
   double at(double spp) const {
     const double e = e4 > 0.0 && spp > 1.0 ? e4 * std::pow(spp / 4.0, -beta) : e1 * std::pow(spp, -beta);
-    return std::max(e, emitters / std::sqrt(spp));
+    return std::max({e, emitters.spheres / std::sqrt(spp), emitters.polygons * std::pow(spp, -0.75)});
   }
 };
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
-                          const PixelBuffer& sixteen, double emitter_error);
+                          const PixelBuffer& sixteen, EmitterOutlines emitters);
 // The fewest samples per pixel, 1 … 256, with at(spp)² + noise/spp ≤ budget² (noise: the area
 // lights' squared relative error at one sample a pixel; 0 without); 0 if even 256 do not.
 int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);

@@ -427,9 +427,11 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
   }
   // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples; at half the
-  // resolution, on 4 times the pixels, where the difference of the first two rests on too few
-  // of them (its relative standard error over kMostUncertain, 1/√8: 8 pixels' worth or fewer;
-  // a small sphere's outline in a 64 x 48 frame read 0.37, and its e₄ a quarter of the truth).
+  // resolution, on 4 times the pixels, where the quarter has fewer than 32² pixels and the
+  // difference of the first two rests on a handful of them (its relative standard error over
+  // 1/√8: 8 pixels' worth or fewer). A small sphere's outline in a 64 x 48 frame read 0.37, and
+  // its e₄ a quarter of the truth; cornell_area.json's 0.41 at 128² is its light's outline, which
+  // emitter_outline_error has in closed form: its estimates were right without.
   const float pixels = 0.55f * share, lights = sampled_lights ? 0.55f * share : 0.0f;
   double image_mean_square = 0.0;
   Aliasing aliasing;
@@ -438,7 +440,8 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     int divisor = 4;
     Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
     Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
-    if (difference_uncertainty(one.pixels, four.pixels) > kMostUncertain && one.width < scene.render.width / 2) {
+    if (one.width * one.height < 32 * 32 && one.width < scene.render.width / 2 &&
+        difference_uncertainty(one.pixels, four.pixels) > kMostUncertain) {
       divisor = 2;
       one = render_frame(aliasing_pass(chosen, 1, divisor), nullptr, {}, nullptr, {});
       four = render_frame(aliasing_pass(chosen, 4, divisor), nullptr, {}, nullptr, {});

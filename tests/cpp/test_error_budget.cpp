@@ -94,7 +94,7 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
   const double r14 = 0.2, beta = 0.75;
   const PixelBuffer four = offset_by(sixteen, r14 * std::pow(4.0, -beta));
   const PixelBuffer one = offset_by(four, r14);
-  const Aliasing a = measure_aliasing(one, four, sixteen, 0.0);
+  const Aliasing a = measure_aliasing(one, four, sixteen, {});
   const double e1 = r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta));
   EXPECT_NEAR(a.beta, beta, 1e-3);
   EXPECT_NEAR(a.e1, e1, 1e-4);
@@ -103,14 +103,18 @@ TEST(ErrorBudget, SamplesPerPixelFromTheMeasuredConvergence) {
     EXPECT_NEAR(fewest_samples(a, budget), expected, 1) << budget;
   }
   // Without the 16-sample render β is ½, the slowest: never fewer samples than with it.
-  const Aliasing slow = measure_aliasing(one, four, {}, 0.0);
+  const Aliasing slow = measure_aliasing(one, four, {}, {});
   for (float budget : {0.1f, 0.03f, 0.01f}) EXPECT_GE(fewest_samples(slow, budget), fewest_samples(a, budget)) << budget;
   // The emitters' outlines, at rate ½, ask for more where they err more.
   Aliasing bright = a;
-  bright.emitters = 10.0 * e1;
+  bright.emitters.spheres = 10.0 * e1;
   EXPECT_EQ(fewest_samples(bright, 0.01f), 256);  // (10·0.177/0.01)² > 256: the cap
-  bright.emitters = 2.0 * e1;
+  bright.emitters.spheres = 2.0 * e1;
   EXPECT_NEAR(fewest_samples(bright, 0.1f), well_stratified_count(int(std::ceil(std::pow(2.0 * e1 / 0.1, 2.0)))), 1);
+  // A polygon's straight edges, at rate ¾, ask fewer for the same one-sample error: 6 against 15.
+  bright.emitters = {0.0, 2.0 * e1};
+  EXPECT_EQ(fewest_samples(bright, 0.1f), well_stratified_count(int(std::ceil(std::pow(2.0 * e1 / 0.1, 4.0 / 3.0)))));
+  EXPECT_EQ(fewest_samples(bright, 0.1f), 6);
 }
 
 // Independent errors: each render off the converged image by its own zero-mean pattern (Walsh
@@ -123,7 +127,7 @@ TEST(ErrorBudget, TheCentredSampleAndTheStratifiedCurveComeApart) {
     return out;
   };
   const PixelBuffer one = render(e1, 0), four = render(e4, 1), sixteen = render(e16, 2);
-  const Aliasing a = measure_aliasing(one, four, sixteen, 0.0);
+  const Aliasing a = measure_aliasing(one, four, sixteen, {});
   // (each difference is relative to the second render's level, √(1 + e²): e₁, e₄ within 1%, the
   // small e₁₆, a difference of squares, within 3%)
   EXPECT_NEAR(a.e1, e1, 0.01 * e1);
@@ -137,7 +141,7 @@ TEST(ErrorBudget, TheCentredSampleAndTheStratifiedCurveComeApart) {
   EXPECT_EQ(fewest_samples(a, 0.04f), 12);
   // The model without the three differences would take e₁ = r₁₄/√(1 + 4^(-2β)) = 0.0896 for one
   // sample's error (the centred sample's 0.05 with the stratified 0.08): one sample not within 0.06.
-  const Aliasing curve = measure_aliasing(one, four, {}, 0.0);
+  const Aliasing curve = measure_aliasing(one, four, {}, {});
   EXPECT_GT(fewest_samples(curve, 0.06f), 1);
 }
 
