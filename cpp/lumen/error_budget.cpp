@@ -242,7 +242,8 @@ EmitterOutlines emitter_outline_error(const Scene& scene, const FrameTransforms&
     (o.mesh ? polygons : spheres) += outline * le2;
   }
   const double pixels = double(scene.render.width) * double(scene.render.height);
-  return {std::sqrt(spheres / (12.0 * pixels * image_mean_square)), std::sqrt(polygons / (12.0 * pixels * image_mean_square))};
+  const double level = 12.0 * pixels * image_mean_square;
+  return {std::sqrt(spheres / level), std::sqrt(polygons / level)};
 }
 
 // The rate β of an error that falls from `before` to `after` over four times the samples,
@@ -292,8 +293,10 @@ std::string describe(const Aliasing& a, int spp) {
   return format("%.0f (one sample a pixel errs by %.3g", spp, a.e1) +
          (a.e4 > 0.0 ? format(" at its centre, four by %.3g", a.e4) : std::string()) +
          format(", converging as spp^-%.2f; measured on %.3g of the image's area", a.beta, a.area) +
-         (a.emitters.spheres > a.e1 ? format("; the emitting spheres' outlines err by %.3g, as spp^-0.5", a.emitters.spheres) : "") +
-         (a.emitters.polygons > a.e1 ? format("; the emitting polygons' edges err by %.3g, as spp^-0.75", a.emitters.polygons) : "") + ")";
+         (a.emitters.spheres > a.e1 ? format("; the emitting spheres' outlines err by %.3g, as spp^-0.5",
+                                             a.emitters.spheres) : "") +
+         (a.emitters.polygons > a.e1 ? format("; the emitting polygons' edges err by %.3g, as spp^-0.75",
+                                              a.emitters.polygons) : "") + ")";
 }
 
 bool has_sphere(const Scene& scene, bool emitting) {

@@ -311,7 +311,8 @@ static Scene reduced(const Scene& scene, int spp, int divisor = 4) {
 }
 
 // The same for measuring aliasing alone: a pixel's samples spread over kMeasuringFootprint of the
-// frame's pixels per axis about its centre, on an eighth of the frame's area. A pixel f times as
+// frame's pixels per axis about its centre (at a quarter of the resolution, on an eighth of the
+// frame's area; at half, on half of it). A pixel f times as
 // wide errs f^k times as much, k = ½ at edges (f times as many pixels cross them), 1 on smooth
 // shading (its variation across the pixel): measured at f = √2, the frame's error is 0.71 to 0.84
 // times what is read. (At f = 2, a quarter of the area, 0.5 to 0.71 times: the choices took up to
