@@ -70,10 +70,16 @@ def soft_shadow_floor() -> dict:
     return doc
 
 
+@pytest.fixture(scope="module")
+def soft_shadow_reference() -> np.ndarray:
+    """soft_shadow_floor() converged (64 samples a pixel, 1024 points), shared by the budgets."""
+    return np.asarray(lumen_cpp.render(soft_shadow_floor(), spp=64, area_samples=1024, seed=1))
+
+
 @pytest.mark.parametrize("target", [0.1, 0.03, 0.01])
-def test_adaptive_shadow_sampling_meets_the_budget_where_the_pixels_need_few_samples(target):
+def test_adaptive_shadow_sampling_meets_the_budget_where_the_pixels_need_few_samples(target, soft_shadow_reference):
     doc = soft_shadow_floor()
-    reference = np.asarray(lumen_cpp.render(doc, spp=64, area_samples=1024, seed=1))
+    reference = soft_shadow_reference
     img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target)), report=True)
     assert relative_rmse(img, reference) <= target, report["choices"]
     assert chosen(report, "render.spp") <= 16
