@@ -17,11 +17,12 @@ static inline int64_t fill_bias(int32_t ax, int32_t ay, int32_t bx, int32_t by) 
   return inclusive ? 0 : -1;
 }
 
-void RasterSetup::build(const ViewGeometry& g, int width, int height, int threads) {
+void RasterSetup::build(const ViewGeometry& g, int width, int height, int threads, int tile_px) {
   width_ = width;
   height_ = height;
-  tiles_x_ = (width + kTileSize - 1) / kTileSize;
-  tiles_y_ = (height + kTileSize - 1) / kTileSize;
+  tile_px_ = std::max(1, tile_px);
+  tiles_x_ = (width + tile_px_ - 1) / tile_px_;
+  tiles_y_ = (height + tile_px_ - 1) / tile_px_;
   // A chunk holds at most 2^16 raster triangles; an input triangle yields at most 7 pieces.
   const size_t per_chunk = (size_t(1) << kChunkBits) / 8;
   size_t n = g.triangles.size();
@@ -33,8 +34,8 @@ void RasterSetup::build(const ViewGeometry& g, int width, int height, int thread
 
 TileRange RasterSetup::tile(size_t t) const {
   int tx = int(t % size_t(tiles_x_)), ty = int(t / size_t(tiles_x_));
-  return {tx * kTileSize, ty * kTileSize, std::min(width_, (tx + 1) * kTileSize),
-          std::min(height_, (ty + 1) * kTileSize)};
+  return {tx * tile_px_, ty * tile_px_, std::min(width_, (tx + 1) * tile_px_),
+          std::min(height_, (ty + 1) * tile_px_)};
 }
 
 size_t RasterSetup::triangle_count() const {
@@ -123,8 +124,8 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   }
   uint32_t id = uint32_t(out.triangles.size());
   out.triangles.push_back(r);
-  for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
-    for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx)
+  for (int ty = y0 / tile_px_; ty <= y1 / tile_px_; ++ty)
+    for (int tx = x0 / tile_px_; tx <= x1 / tile_px_; ++tx)
       out.pending_tile.push_back(uint32_t(ty * tiles_x_ + tx)), out.pending_id.push_back(id);
 }
 

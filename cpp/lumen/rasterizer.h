@@ -4,7 +4,8 @@
 // triangle is clipped in homogeneous space (clipping.h), divided by w, and snapped
 // to a fixed-point grid of 1/256 pixel (sub-pixel precision, exact edge functions in 64-bit
 // integers). Degenerate triangles (zero area on that grid) produce nothing.
-// Binning: the screen is cut into kTileSize² tiles; each triangle is listed in the tiles its
+// Binning: the screen is cut into kTileSize² tiles (or smaller, for small frames that both
+// threads should share); each triangle is listed in the tiles its
 // bounding box touches, in submission order, so a tile can be rasterised on its own.
 // Rasterisation: edge functions E_ab(p) = (b.x-a.x)(p.y-a.y) - (b.y-a.y)(p.x-a.x) with the
 // top-left fill rule (a sample on an edge shared by two triangles belongs to exactly one), and a
@@ -50,8 +51,9 @@ class RasterSetup {
   // Clip, project, snap and bin every triangle of `g` for a width x height image.
   RasterSetup(const ViewGeometry& g, int width, int height, int threads) { build(g, width, height, threads); }
   RasterSetup() = default;
-  // The same, into this set-up's buffers (kept from the last frame: no allocation where they fit).
-  void build(const ViewGeometry& g, int width, int height, int threads);
+  // The same, into this set-up's buffers (kept from the last frame: no allocation where they fit),
+  // with tiles of tile_px² pixels.
+  void build(const ViewGeometry& g, int width, int height, int threads, int tile_px = kTileSize);
 
   int tiles_x() const { return tiles_x_; }
   int tiles_y() const { return tiles_y_; }
@@ -101,7 +103,7 @@ class RasterSetup {
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
   void emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const;
 
-  int width_ = 0, height_ = 0, tiles_x_ = 0, tiles_y_ = 0;
+  int width_ = 0, height_ = 0, tile_px_ = kTileSize, tiles_x_ = 0, tiles_y_ = 0;
   std::vector<Chunk> chunks_;
 };
 

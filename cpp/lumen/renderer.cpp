@@ -126,7 +126,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   // Clipping, set-up and binning.
   t0 = Clock::now();
   RasterSetup& raster = cache->raster;
-  raster.build(geometry, rs.width, rs.height, threads);
+  raster.build(geometry, rs.width, rs.height, threads, rs.tile_px > 0 ? rs.tile_px : kTileSize);
   stats.raster_triangles = raster.triangle_count();
   stats.ms_setup = ms_since(t0);
 
@@ -327,6 +327,7 @@ static constexpr float kMeasuringFootprint = 1.41421356f;  // √2
 static Scene aliasing_pass(const Scene& scene, int spp, int divisor = 4) {
   Scene q = reduced(scene, spp, divisor);
   q.render.one_light_pattern = true;
+  q.render.tile_px = 16;  // (a 24² or 32² pass: 4 tiles, not 1)
   q.render.sample_footprint = kMeasuringFootprint * vec2(float(q.render.width) / float(scene.render.width),
                                                          float(q.render.height) / float(scene.render.height));
   for (Light& l : q.lights) {

@@ -51,8 +51,10 @@ struct Frame {
   size_t at(int x, int y, int s = 0) const { return (size_t(y) * W + x) * spp + s; }
 };
 
-Frame rasterize_all(const ViewGeometry& g, int W, int H, int spp = 1, uint64_t seed = 0, int threads = 1) {
-  RasterSetup setup(g, W, H, threads);
+Frame rasterize_all(const ViewGeometry& g, int W, int H, int spp = 1, uint64_t seed = 0, int threads = 1,
+                    int tile_px = kTileSize) {
+  RasterSetup setup;
+  setup.build(g, W, H, threads, tile_px);
   Frame f;
   f.W = W;
   f.H = H;
@@ -563,6 +565,34 @@ TEST(Rasterizer, ScreenBarycentricsSumToOne) {
       for (int j = 0; j < 3; ++j) ASSERT_NEAR(v[j], j == k ? 1.0 : 0.0, 1e-12);
     }
   }
+}
+
+// The tiles' size changes nothing but the order of the work: random overlapping triangles, some
+// off screen, give every sample the same triangle, depth and position with tiles of 32, 16, 7
+// and 1 pixels (the error budget's passes take 16).
+TEST(Rasterizer, AnyTileSizeGivesTheSameVisibility) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> xy(-1.3f, 1.3f), z(-0.9f, 0.9f), w(0.5f, 2.0f);
+  std::vector<vec4> clip;
+  std::vector<uvec3> tris;
+  for (uint32_t i = 0; i < 60; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const float ww = w(rng);
+      clip.push_back(vec4(xy(rng) * ww, xy(rng) * ww, z(rng) * ww, ww));
+    }
+    tris.push_back(uvec3(3 * i, 3 * i + 1, 3 * i + 2));
+  }
+  const ViewGeometry g = make_geometry(clip, tris);
+  const Frame ref = rasterize_all(g, 83, 61, 4, 5);
+  for (int tile : {16, 7, 1}) {
+    const Frame f = rasterize_all(g, 83, 61, 4, 5, 1, tile);
+    ASSERT_EQ(f.tri, ref.tri) << tile;
+    ASSERT_EQ(f.depth, ref.depth) << tile;
+    ASSERT_EQ(f.pos, ref.pos) << tile;
+  }
+  size_t covered = 0;
+  for (uint32_t t : ref.tri) covered += t != kNoTriangle;
+  EXPECT_GT(covered, ref.tri.size() / 2);  // (the test sees triangles, not an empty frame)
 }
 
 // A quad over many 32-px tiles, partial tiles at the right and bottom: no seams between tiles,
