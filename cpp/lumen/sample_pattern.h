@@ -19,8 +19,9 @@ void sample_offsets_row(int x0, int y, int count, int spp, uint64_t seed, ivec2*
 vec2 stratified_sample(int s, int n, uint32_t pattern);
 // The fewest points, n or more, whose m x k cells are no more than twice as long as they are
 // wide (k ≤ 2m): a prime n has 1 x n cells, stratified in x and y alone, not in the plane, and
-// errs at an edge as unstratified points do (17 points 1.7 times 16's on a soft shadow,
-// tests/cpp/test_sample_pattern.cpp). 1, 2, 4, 6, 8, 9, 12, 15, 16, 18, 20, 24, 25, …
+// errs at an edge as a square of about half as many points does (17 as 9,
+// tests/cpp/test_sample_pattern.cpp; on a soft shadow, 17 points 1.7 times 16's).
+// 1, 2, 4, 6, 8, 9, 12, 15, 16, 18, 20, 24, 25, …
 int well_stratified_count(int n);
 // A well-mixed 32-bit hash of a pixel, a sample index and the seed, to select patterns.
 uint32_t pattern_hash(int px, int py, int s, uint64_t seed);
