@@ -8,7 +8,9 @@ ctest --test-dir build/setup --output-on-failure -j2
 .venv/bin/python -m pytest -q tests/python
 
 # The C++ tests again under AddressSanitizer + UndefinedBehaviorSanitizer (LUMEN_SANITIZE,
-# tests/fuzz/README.md); incremental after the first build.
-cmake -S . -B build/asan -G Ninja -DLUMEN_SANITIZE=ON -DLUMEN_BUILD_TESTS=ON -DLUMEN_BUILD_PYTHON=OFF > /dev/null
+# tests/fuzz/README.md); incremental after the first build. Unoptimised (Debug): on 2 cores it
+# built in 157 s and ran in 35 s, where Release (the default) took 682 s and 19 s.
+cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DLUMEN_SANITIZE=ON -DLUMEN_BUILD_TESTS=ON \
+  -DLUMEN_BUILD_PYTHON=OFF > /dev/null
 cmake --build build/asan -j2
 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j2
