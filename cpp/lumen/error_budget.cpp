@@ -77,7 +77,7 @@ static vec3 closest_point_on_triangle(vec3 p, vec3 a, vec3 b, vec3 c) {
 int adaptive_sample_count(float omega, int spp, float budget) {
   const double spread = std::clamp(std::sqrt(double(omega) / 0.1), 0.5, 4.0);
   const double n = 0.17 / double(budget) * spread / double(std::max(1, spp));
-  return std::min(1024, well_stratified_count(int(std::clamp(std::ceil(n), 8.0, 1024.0))));
+  return well_stratified_count(int(std::clamp(std::ceil(n), 8.0, 1024.0)));  // (1024 = 32²: never above)
 }
 
 AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int emitter, int spp, float budget,
@@ -286,7 +286,7 @@ int fewest_samples(const Aliasing& a, float budget, double noise) {
     if (within(mid)) hi = mid;
     else lo = mid + 1;
   }
-  return std::min(256, well_stratified_count(lo));  // (the model's curve is that of stratified samples)
+  return well_stratified_count(lo);  // (the model's curve is stratified samples'; 256 = 16²: never above)
 }
 
 std::string describe(const Aliasing& a, int spp) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "parallel.h"
 
@@ -124,9 +125,15 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   }
   uint32_t id = uint32_t(out.triangles.size());
   out.triangles.push_back(r);
-  for (int ty = y0 / tile_px_; ty <= y1 / tile_px_; ++ty)
-    for (int tx = x0 / tile_px_; tx <= x1 / tile_px_; ++tx)
-      out.pending_tile.push_back(uint32_t(ty * tiles_x_ + tx)), out.pending_id.push_back(id);
+  // The tiles it touches; the frame's own 32-px tiles with the size known to the compiler (shifts,
+  // not divisions, which took the set-up of 1M triangles from 15 to 18-19 ms).
+  const auto bin = [&](auto tile) {
+    for (int ty = y0 / tile; ty <= y1 / tile; ++ty)
+      for (int tx = x0 / tile; tx <= x1 / tile; ++tx)
+        out.pending_tile.push_back(uint32_t(ty * tiles_x_ + tx)), out.pending_id.push_back(id);
+  };
+  if (tile_px_ == kTileSize) bin(std::integral_constant<int, kTileSize>());
+  else bin(tile_px_);
 }
 
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {
