@@ -87,12 +87,32 @@ void sample_offsets_row(int x0, int y, int count, int spp, uint64_t seed, ivec2*
     return;
   }
   const int m = cell_columns(spp), k = spp / m;
-  if ((m & (m - 1)) != 0 || (k & (k - 1)) != 0) {  // cells of other counts: point by point
+  constexpr int kMaxSamples = 1024, kMaxCells = kMaxSamples;  // (render.spp's limit; more, point by point)
+  if (spp > kMaxSamples) {
+    for (int j = 0; j < count; ++j)
+      for (int s = 0; s < spp; ++s) out[size_t(j) * size_t(spp) + size_t(s)] = sample_offset(x0 + j, y, s, spp, seed);
+    return;
+  }
+  if ((m & (m - 1)) != 0 || (k & (k - 1)) != 0) {
+    // Cells of other counts: stratified_point(), with each pixel's two shuffles of its columns
+    // and rows drawn once (m + k calls of permute(), whose loop walks cycles, not 2·spp: at 25
+    // samples the rasterisation took twice as long per sample as at 16).
+    int32_t column[kMaxCells], row[kMaxCells], column_of[kMaxSamples], row_of[kMaxSamples];
+    for (int s = 0; s < spp; ++s) column_of[s] = s % m, row_of[s] = s / m;
+    const float fm = float(m), fk = float(k);
     for (int j = 0; j < count; ++j) {
       const uint32_t p = pixel_hash(x0 + j, y, seed);
+      for (int i = 0; i < m; ++i) column[i] = int32_t(permute(unsigned(i), unsigned(m), p * 0xa511e9b3u));
+      for (int i = 0; i < k; ++i) row[i] = int32_t(permute(unsigned(i), unsigned(k), p * 0x63d83595u));
+      int32_t* o = &out[size_t(j) * size_t(spp)].x;
+#pragma GCC ivdep
       for (int s = 0; s < spp; ++s) {
-        const vec2 u = stratified_point(s, m, k, p);
-        out[j * spp + s] = ivec2(to_fixed(u.x), to_fixed(u.y));
+        const int c = column_of[s], r = row_of[s];
+        const float jx = hash_to_unit(unsigned(s), p * 0xa399d265u);
+        const float jy = hash_to_unit(unsigned(s), p * 0x711ad6a5u);
+        const float ux = (float(c) + (float(row[r]) + jx) / fk) / fm;
+        const float uy = (float(r) + (float(column[c]) + jy) / fm) / fk;
+        o[2 * s] = to_fixed(ux), o[2 * s + 1] = to_fixed(uy);
       }
     }
     return;
