@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
 
 #include "parallel.h"
 
@@ -125,15 +124,15 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   }
   uint32_t id = uint32_t(out.triangles.size());
   out.triangles.push_back(r);
-  // The tiles it touches; the frame's own 32-px tiles with the size known to the compiler (shifts,
-  // not divisions, which took the set-up of 1M triangles from 15 to 18-19 ms).
-  const auto bin = [&](auto tile) {
-    for (int ty = y0 / tile; ty <= y1 / tile; ++ty)
-      for (int tx = x0 / tile; tx <= x1 / tile; ++tx)
+  // The tiles it touches; tiles of a power of two by shifts, not divisions (which took the set-up
+  // of 1M triangles from 15 to 18-19 ms).
+  const auto bin = [&](auto tile_of) {
+    for (int ty = tile_of(y0); ty <= tile_of(y1); ++ty)
+      for (int tx = tile_of(x0); tx <= tile_of(x1); ++tx)
         out.pending_tile.push_back(uint32_t(ty * tiles_x_ + tx)), out.pending_id.push_back(id);
   };
-  if (tile_px_ == kTileSize) bin(std::integral_constant<int, kTileSize>());
-  else bin(tile_px_);
+  if ((tile_px_ & (tile_px_ - 1)) == 0) bin([shift = __builtin_ctz(unsigned(tile_px_))](int p) { return p >> shift; });
+  else bin([tile = tile_px_](int p) { return p / tile; });
 }
 
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {

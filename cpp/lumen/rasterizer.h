@@ -22,6 +22,16 @@
 namespace lumen {
 
 inline constexpr int kTileSize = 32;  // pixels
+// The most samples a frame's tile holds: its pixels' samples with their visibility and shading
+// (~200 B a sample) stay in the L2 cache (2 MB a core here). So the tiles shrink as the pixels
+// take more samples (scenes/cornell.json at 256², 64 spp: 124 → 73 ms in tiles of 8 px).
+inline constexpr int kTileSamples = 4096;
+// kTileSize, halved down to 4 px while a tile would hold more than kTileSamples samples.
+inline int frame_tile_px(int spp) {
+  int t = kTileSize;
+  while (t > 4 && t * t * spp > kTileSamples) t /= 2;
+  return t;
+}
 inline constexpr size_t kSampleLanes = 8;  // samples the raster loop takes at once (8 doubles: 2 AVX2 registers)
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
 inline constexpr uint32_t kSwappedVertices = 0xfffffffeu;  // RasterTriangle::clipped, below

@@ -126,7 +126,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   // Clipping, set-up and binning.
   t0 = Clock::now();
   RasterSetup& raster = cache->raster;
-  raster.build(geometry, rs.width, rs.height, threads, rs.tile_px > 0 ? rs.tile_px : kTileSize);
+  raster.build(geometry, rs.width, rs.height, threads, rs.tile_px > 0 ? rs.tile_px : frame_tile_px(rs.spp));
   stats.raster_triangles = raster.triangle_count();
   stats.ms_setup = ms_since(t0);
 

@@ -50,7 +50,7 @@ struct RenderSettings {
   // The same passes, at a quarter of the resolution: a pixel's samples spread over this share of
   // it about its centre, per axis (renderer.cpp's aliasing_pass). Not a scene setting.
   vec2 sample_footprint{1.0f};
-  // The same passes' tiles, in pixels (0: rasterizer.h's kTileSize): smaller, so that a pass of a
+  // The same passes' tiles, in pixels (0: rasterizer.h's frame_tile_px()): smaller, so that a pass of a
   // few tiles is shared by the threads. Not a scene setting.
   int tile_px = 0;
 };

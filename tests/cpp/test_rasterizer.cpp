@@ -595,6 +595,19 @@ TEST(Rasterizer, AnyTileSizeGivesTheSameVisibility) {
   EXPECT_GT(covered, ref.tri.size() / 2);  // (the test sees triangles, not an empty frame)
 }
 
+// A frame's tiles hold at most kTileSamples samples (down to 4 px), and no fewer than a quarter
+// of that: 32 px at one sample, 16 at 16, 8 at 64.
+TEST(Rasterizer, TheFramesTilesShrinkAsThePixelsTakeMoreSamples) {
+  EXPECT_EQ(frame_tile_px(1), kTileSize);
+  EXPECT_EQ(frame_tile_px(16), 16);
+  EXPECT_EQ(frame_tile_px(64), 8);
+  for (int spp = 1; spp <= 1024; ++spp) {
+    const int t = frame_tile_px(spp);
+    EXPECT_TRUE(t * t * spp <= kTileSamples || t == 4) << spp;
+    EXPECT_TRUE(t == kTileSize || 4 * t * t * spp > kTileSamples) << spp;
+  }
+}
+
 // A quad over many 32-px tiles, partial tiles at the right and bottom: no seams between tiles,
 // and the coverage is that of the rectangle, pixel for pixel.
 TEST(Rasterizer, NoSeamsAcrossTiles) {

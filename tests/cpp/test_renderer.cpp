@@ -13,6 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "lumen/errors.h"
+#include "lumen/rasterizer.h"
 #include "lumen/primitives.h"
 #include "lumen/renderer.h"
 
@@ -204,6 +205,21 @@ TEST(Renderer, DeterministicAcrossThreadCounts) {
   other.render.seed = 18;
   Image d = render(other);
   EXPECT_NE(std::memcmp(a.pixels.data(), d.pixels.data(), a.pixels.size() * sizeof(float)), 0);
+}
+
+// The frame's tiles shrink as the pixels take more samples (frame_tile_px: a tile holds at most
+// kTileSamples of them): the image is the same, bit for bit, in tiles of any size.
+TEST(Renderer, TheTilesSizeChangesNoPixel) {
+  Scene s = busy_scene(2);
+  s.render.spp = 25;  // (tiles of 8 px)
+  ASSERT_EQ(frame_tile_px(s.render.spp), 8);
+  const Image a = render(s);
+  for (int tile : {kTileSize, 13}) {
+    s.render.tile_px = tile;
+    const Image b = render(s);
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    EXPECT_EQ(std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)), 0) << tile;
+  }
 }
 
 // A progress callback that returns false cancels the render: RenderCancelled.
