@@ -300,13 +300,19 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
 }
 
 // A copy of the scene at 1/divisor of its resolution (at least 8 pixels a side, if it has them),
-// for the budget's measuring passes.
+// for the budget's measuring passes. Its spheres keep the frame's tessellations (their tolerances
+// in the copy's pixels): the passes and the frame see the same surfaces and share one BVH (each
+// pass built its own, 0.3 ms of a 3 ms render for spheres.json at 192²).
 static Scene reduced(const Scene& scene, int spp, int divisor = 4) {
   Scene q = scene;
   q.render.width = std::max(std::min(8, scene.render.width), scene.render.width / divisor);
   q.render.height = std::max(std::min(8, scene.render.height), scene.render.height / divisor);
   q.render.spp = spp;
   q.render.automatic_quality = false;
+  const float scale = frame_transforms(q).focal_px / frame_transforms(scene).focal_px;
+  q.render.tessellation_px *= scale;
+  for (Object& o : q.objects)
+    if (o.tessellation_px) *o.tessellation_px *= scale;
   return q;
 }
 

@@ -61,6 +61,22 @@ def test_analytic_spheres_tessellated_for_another_size_rebuild_the_bvh():
     assert r["bvh_built"] and np.array_equal(small, lumen_cpp.render(sc))
 
 
+
+def test_the_error_budgets_passes_share_the_frames_bvh():
+    # The measuring passes (a quarter of the resolution) tessellate the spheres as the frame does:
+    # after the first auto render, the frame finds its BVH built (by the passes, or the frame before).
+    sc = {"camera": {"eye": [0, 1, 4], "target": [0, 0, 0]}, "image": {"width": 160, "height": 128},
+          "render": {"quality": "auto", "target_error": 0.05},
+          "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},
+          "objects": [{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "m"},
+                      {"type": "rectangle", "material": "m", "transform": {"rotate_deg": [-90, 0, 0], "scale": 3}}],
+          "lights": [{"type": "point", "position": [1, 4, 1], "intensity": [20, 20, 20]}]}
+    loaded = lumen_cpp.load_scene(sc)
+    for _ in range(2):
+        img, r = lumen_cpp.render(loaded, report=True)
+        assert not r["bvh_built"] and r["shadow_rays"] > 0
+        assert any(c.startswith("render.tessellation_px") for c in r["choices"])
+
 def test_one_scene_rendered_from_four_threads_at_once():
     sc = lumen_cpp.load_scene(scene(spp=2))
     expected = lumen_cpp.render(scene(spp=2))
