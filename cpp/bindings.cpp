@@ -113,6 +113,8 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["ms_setup"] = s.ms_setup;
   d["ms_bvh"] = s.ms_bvh;
   d["bvh_built"] = s.bvh_built;
+  d["geometry_built"] = s.geometry_built;
+  d["setup_built"] = s.setup_built;
   d["ms_tiles"] = s.ms_tiles;
   d["thread_ms_raster"] = s.thread_ms_raster;
   d["thread_ms_shade"] = s.thread_ms_shade;

@@ -1,5 +1,7 @@
 #include "renderer.h"
 
+#include <array>
+
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -29,6 +31,20 @@ struct RenderCache {
   TessellationCache tessellation;
   ViewGeometry geometry;
   RasterSetup raster;
+  // What the vertex stage and the set-up last ran on; while it is the same, their output is kept
+  // (re-renders with other lights, materials or samples; the error budget's passes at one
+  // resolution): the camera, the objects, and for the set-up the frame's size and tiles.
+  struct GeometrySource {
+    mat4 view_from_world{0.0f}, clip_from_view{0.0f};
+    std::vector<FrameObject> objects;
+    std::vector<std::shared_ptr<const Mesh>> meshes;  // kept alive: the objects point into them
+    bool operator==(const GeometrySource& o) const {
+      return view_from_world == o.view_from_world && clip_from_view == o.clip_from_view && objects == o.objects &&
+             meshes == o.meshes;
+    }
+  } geometry_source;
+  bool geometry_valid = false;
+  std::array<int, 3> setup_source{0, 0, 0};  // width, height, tile_px of `raster` (0: none)
   std::vector<TileVisibility> visibility;              // per worker
   std::vector<std::unique_ptr<ShadingScratch>> scratch;  // per worker
   struct BvhSource {
@@ -119,14 +135,27 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   const FrameTransforms xf = frame_transforms(scene);
   std::vector<FrameObject> objects = frame_objects(scene, xf, cache->tessellation);
   ViewGeometry& geometry = cache->geometry;
-  run_vertex_stage(objects, xf, threads, geometry);
+  RenderCache::GeometrySource inputs{xf.view_from_world, xf.clip_from_view, objects, {}};
+  for (const Object& o : scene.objects) inputs.meshes.push_back(o.mesh);
+  if (!cache->geometry_valid || !(cache->geometry_source == inputs)) {
+    run_vertex_stage(objects, xf, threads, geometry);
+    cache->geometry_source = std::move(inputs);
+    cache->geometry_valid = true;
+    cache->setup_source = {0, 0, 0};
+    stats.geometry_built = true;
+  }
   stats.triangles = geometry.triangles.size();
   stats.ms_vertex = ms_since(t0);
 
   // Clipping, set-up and binning.
   t0 = Clock::now();
   RasterSetup& raster = cache->raster;
-  raster.build(geometry, rs.width, rs.height, threads, rs.tile_px > 0 ? rs.tile_px : frame_tile_px(rs.spp));
+  const std::array<int, 3> setup{rs.width, rs.height, rs.tile_px > 0 ? rs.tile_px : frame_tile_px(rs.spp)};
+  if (cache->setup_source != setup) {
+    raster.build(geometry, setup[0], setup[1], threads, setup[2]);
+    cache->setup_source = setup;
+    stats.setup_built = true;
+  }
   stats.raster_triangles = raster.triangle_count();
   stats.ms_setup = ms_since(t0);
 
