@@ -31,9 +31,10 @@ struct RenderCache {
   TessellationCache tessellation;
   ViewGeometry geometry;
   RasterSetup raster;
-  // What the vertex stage and the set-up last ran on; while it is the same, their output is kept
-  // (re-renders with other lights, materials or samples; the error budget's passes at one
-  // resolution): the camera, the objects, and for the set-up the frame's size and tiles.
+  // What the vertex stage and the set-up last ran on, within one render() call (forget_geometry):
+  // while it is the same, the error budget's passes and its frame keep their output: the camera,
+  // the objects, and for the set-up the frame's size and tiles. (Not from one call to the next:
+  // a frame is timed with the work every frame of a moving camera does.)
   struct GeometrySource {
     mat4 view_from_world{0.0f}, clip_from_view{0.0f};
     std::vector<FrameObject> objects;
@@ -431,7 +432,16 @@ static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates,
     if (o.emitter_light >= 0) o.emitter_light = renumbered[size_t(o.emitter_light)];
 }
 
+// Each render() call runs its own vertex stage and set-up (RenderCache::GeometrySource).
+static void forget_geometry(const Scene& scene) {
+  std::unique_lock<std::mutex> lock;
+  const std::shared_ptr<RenderCache> cache = acquire_cache(scene, lock);  // (busy: another's, fresh)
+  cache->geometry_valid = false;
+  cache->setup_source = {0, 0, 0};
+}
+
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {
+  forget_geometry(scene);
   if (!scene.render.automatic_quality) return render_frame(scene, stats, progress, nullptr, {});
   const float budget = scene.render.target_error;
   const auto t_start = Clock::now();
@@ -539,6 +549,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
 ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {
   std::vector<std::vector<ShadowRay>> recorded;
   RenderStats stats;
+  forget_geometry(scene);
   render_frame(scene, &stats, {}, &recorded, {});
   ShadowRayRate rate;
   rate.threads = stats.threads;

@@ -27,8 +27,8 @@ struct RenderStats {
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;
   int threads = 0;
   bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
-  // false: the last frame's view-space geometry (same camera and objects) / its set-up and bins
-  // (the same besides at the same size and tiles) served again
+  // quality "auto", false: its passes' view-space geometry (same camera and objects) / set-up and
+  // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;
   std::vector<std::string> choices;  // quality "auto": what each material, light and object took
 };

@@ -25,8 +25,8 @@ class _RenderReport(TypedDict):
     ms_setup: float
     ms_bvh: float
     bvh_built: bool
-    geometry_built: bool  # false: the last frame's vertex stage served again (same camera and objects)
-    setup_built: bool  # false: its set-up and bins too (the same size and tiles)
+    geometry_built: bool  # quality "auto", false: its passes' vertex stage served again
+    setup_built: bool  # quality "auto", false: their set-up and bins too (the same size and tiles)
     ms_tiles: float
     thread_ms_raster: float  # summed over threads
     thread_ms_shade: float  # summed over threads

@@ -31,29 +31,15 @@ def test_a_kept_bvh_gives_the_image_a_new_one_gives():
         assert np.array_equal(img, lumen_cpp.render(scene(), **overrides)), overrides
 
 
-def test_the_vertex_stage_and_the_set_up_serve_again_while_their_inputs_are_the_same():
+def test_each_render_runs_its_own_vertex_stage_and_set_up():
+    # (kept only between the passes of one quality-auto render, below: a frame costs what every
+    # frame of a moving camera does)
     sc = lumen_cpp.load_scene(scene())
-    first, r = lumen_cpp.render(sc, report=True)
-    assert r["geometry_built"] and r["setup_built"]
-    again, r = lumen_cpp.render(sc, report=True)
-    assert not r["geometry_built"] and not r["setup_built"] and np.array_equal(first, again)
-    # other samples (the same tiles), shading, shadows or seed: both kept, the image a fresh one's
-    for overrides in ({"spp": 2}, {"shading": "gouraud"}, {"shadows": False}, {"seed": 5}):
+    for overrides in ({}, {}, {"spp": 2}, {"shading": "gouraud"}, {"width": 48, "height": 48}):
         img, r = lumen_cpp.render(sc, report=True, **overrides)
-        assert not r["geometry_built"] and not r["setup_built"], overrides
+        assert r["geometry_built"] and r["setup_built"], overrides
         assert np.array_equal(img, lumen_cpp.render(scene(), **overrides)), overrides
-    # another size of the same aspect: the view-space geometry kept, the set-up made again
-    small, r = lumen_cpp.render(sc, report=True, width=48, height=48)
-    assert not r["geometry_built"] and r["setup_built"]
-    assert np.array_equal(small, lumen_cpp.render(scene(), width=48, height=48))
-    # more samples a pixel: smaller tiles (rasterizer.h's frame_tile_px), the same image
-    img, r = lumen_cpp.render(sc, report=True, spp=16)
-    assert not r["geometry_built"] and r["setup_built"]
-    assert np.array_equal(img, lumen_cpp.render(scene(), spp=16))
-    # another aspect: another projection, so the vertex stage runs again
-    wide, r = lumen_cpp.render(sc, report=True, width=96, height=64)
-    assert r["geometry_built"] and r["setup_built"]
-    assert np.array_equal(wide, lumen_cpp.render(scene(), width=96, height=64))
+
 
 def test_the_bvh_is_built_again_when_the_geometry_changes():
     sc = lumen_cpp.load_scene(scene())
@@ -88,7 +74,8 @@ def test_analytic_spheres_tessellated_for_another_size_rebuild_the_bvh():
 
 def test_the_error_budgets_passes_share_the_frames_bvh():
     # The measuring passes (a quarter of the resolution) tessellate the spheres as the frame does:
-    # after the first auto render, the frame finds its BVH built (by the passes, or the frame before).
+    # the frame finds the BVH built (by the passes, or the frame before) and the view-space
+    # geometry too (the same aspect), and makes only its own set-up.
     sc = {"camera": {"eye": [0, 1, 4], "target": [0, 0, 0]}, "image": {"width": 160, "height": 128},
           "render": {"quality": "auto", "target_error": 0.05},
           "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},
@@ -98,7 +85,7 @@ def test_the_error_budgets_passes_share_the_frames_bvh():
     loaded = lumen_cpp.load_scene(sc)
     for _ in range(2):
         img, r = lumen_cpp.render(loaded, report=True)
-        assert not r["bvh_built"] and not r["geometry_built"] and r["shadow_rays"] > 0
+        assert not r["bvh_built"] and not r["geometry_built"] and r["setup_built"] and r["shadow_rays"] > 0
         assert any(c.startswith("render.tessellation_px") for c in r["choices"])
 
 def test_one_scene_rendered_from_four_threads_at_once():
