@@ -190,12 +190,13 @@ double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b) {
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget) {
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share) {
   const double r14 = relative_rmse(one, four);
   Aliasing slowest, fastest;
   slowest.e1 = one_sample_error(r14, 0.5), slowest.beta = 0.5;
   fastest.e1 = one_sample_error(r14, 1.0), fastest.beta = 1.0;
-  return fewest_samples(slowest, budget) > fewest_samples(fastest, budget) + 1;
+  const double gap = double(fewest_samples(slowest, budget) - fewest_samples(fastest, budget));
+  return gap > 1.0 && gap > 2.0 * 16.0 * pass_share;
 }
 
 // The mean over the channels of an object's emitted radiance squared (0: it emits nothing).

@@ -76,15 +76,19 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // 1), the relative RMSEs between them are r₁₄ = e₁·√(1 + 4^(-2β)) and r₄₁₆ = 4^(-β)·r₁₄: so
 // β = −log₄(r₄₁₆/r₁₄), clamped to [½, 1], and e₁, taken for the frame's (0.71 to 0.84 times
 // that, from edges to smooth shading). Without the 16-sample render (`sixteen` empty) β is taken
-// as ½, the slowest: when that asks at most one sample more than β = 1 would
-// (sixteen_samples_needed() false), taking it costs less than the 16-sample render.
+// as ½, the slowest: sixteen_samples_needed() false, its count less the fastest's (β = 1) is at
+// most one sample a pixel, or no more than the render costs: twice its 16 samples on
+// `pass_share` of the frame's pixels, in samples a pixel of the frame (a small render's fixed
+// costs: cornell_area.json's 16-sample render at 32², 2.3 ms, against 1.1 ms a sample of its frame
+// at 128²). The samples it saves are up to the gap (β = 1, where cornell.json and
+// cornell_area.json land).
 // With it, the three errors come apart from the three differences, r_ab² = e_a² + e_b² for
 // independent errors: e₁² = (r₁₄² + r₁₁₆² − r₄₁₆²)/2, and so on. The one sample sits at the
 // pixel's centre, which errs less than stratified samples on smooth shading (cornell.json:
 // 0.022 at one sample, 0.028 at two), so it is not on their curve: the curve is then e₄'s,
 // e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆). Where the differences are not those
 // of independent errors (e₁² or e₄² would be ≤ 0), the model above.
-bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget);
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share);
 // The relative standard error of the mean square difference between two RGB images, as an
 // estimate of the frame's from a sample of its pixels: √(var(d²)/n)/mean(d²) over the n pixels'
 // squared differences d² (0 where they do not differ). Large where a few pixels hold the

@@ -494,7 +494,8 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       four = render_frame(aliasing_pass(chosen, 4, divisor), nullptr, {}, nullptr, {});
     }
     image_mean_square = mean_square_of(one);
-    const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels)
+    const double pass_share = double(one.width) * one.height / (double(scene.render.width) * scene.render.height);
+    const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels, pass_share)
                               ? render_frame(aliasing_pass(chosen, 16, divisor), nullptr, {}, nullptr, {}) : Image{};
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
                                 emitter_outline_error(chosen, transforms, image_mean_square));

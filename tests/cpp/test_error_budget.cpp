@@ -170,13 +170,19 @@ TEST(ErrorBudget, TheAreaLightsNoiseSharesTheBudgetWithTheAliasing) {
   EXPECT_EQ(fewest_samples(a, 0.001f, 1.0), 0);  // not within 256 samples
 }
 
-TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanASample) {
+// On a sixteenth of the frame's pixels the 16-sample render costs about two samples a pixel of
+// the frame's: it pays where the two counts are more than two samples apart; on a quarter, eight.
+TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanItCosts) {
   const PixelBuffer four(300, 1.0f);
   const PixelBuffer one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f));  // 1 sample either way
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f));  // 2 (β = ½: 1.25) against 2
-  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.03f));   // 4 (β = ½: 2.2; 3 is 1 x 3) against 2
-  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f));   // 20 against 6 (5 is 1 x 5)
+  const double sixteenth = 1.0 / 16.0;
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f, sixteenth));  // 1 sample either way
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f, sixteenth));  // 2 (β = ½: 1.25) against 2
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f, sixteenth));  // 4 (β = ½: 2.2; 3 is 1 x 3) against 2
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f, sixteenth));   // 20 against 6 (5 is 1 x 5)
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f, 0.25));        // 14 against 8
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.01f, 1.0));        // against 32
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.03f, 0.0));         // (free: wherever they differ)
 }
 
 TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
