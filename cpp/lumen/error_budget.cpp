@@ -135,15 +135,13 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
   // the material's highlight; and it saves time only where a vertex is lit for many samples.
   const Material& m = scene.materials[size_t(object.material)];
   const float n = std::max(1.0f, specular_exponent(m));
-  float widest = 0.0f;  // the largest angle between the vertex normals of one triangle [rad]
+  float least_cos = 1.0f;  // of the largest angle between the vertex normals of one triangle
   double pixels = 0.0;  // the area the triangles cover on screen
   const size_t first = g.object_first_triangle[o], end = g.object_first_triangle[o + 1];
   for (size_t t = first; t < end; ++t) {
     const uvec3 v = g.triangles[t];
-    for (int a = 0; a < 3; ++a) {
-      const float c = glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]);
-      widest = std::max(widest, std::acos(std::clamp(c, -1.0f, 1.0f)));
-    }
+    for (int a = 0; a < 3; ++a)
+      least_cos = std::min(least_cos, std::clamp(glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]), -1.0f, 1.0f));
     vec2 s[3];
     bool in_front = true;
     for (int a = 0; a < 3; ++a) {
@@ -153,6 +151,7 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
     }
     if (in_front) pixels += 0.5 * std::fabs(double((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x)));
   }
+  const float widest = std::acos(least_cos);  // [rad] (acos falls: the widest angle is the least cosine's)
   const double triangles = double(end - first), vertices = 0.5 * triangles;
   const float error = (n + 1.0f) * widest * widest / 8.0f;
   const bool accurate = error <= budget && pixels <= triangles;  // sub-pixel triangles
