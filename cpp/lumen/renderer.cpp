@@ -387,18 +387,6 @@ static Scene aliasing_pass(const Scene& scene, int spp, int divisor = 4) {
   return q;
 }
 
-// The measuring passes' divisor: 4, more on large frames (8 at 1024², 16 at 2048²), so that a pass
-// holds about kMeasuredPixels: enough for the RMS of its differences (their relative standard
-// error under 1/√8 from 32² pixels on, difference_uncertainty), and each still measures patches of
-// kMeasuringFootprint² frame pixels, fewer of them (a pass at 1/4 of a 1024² frame cost 31% of
-// its samples at 1 spp; at 1/8, 8%).
-static constexpr double kMeasuredPixels = 128.0 * 128.0;
-static int measuring_divisor(const Scene& scene) {
-  int d = 4;
-  while (double(scene.render.width / (2 * d)) * double(scene.render.height / (2 * d)) >= kMeasuredPixels) d *= 2;
-  return d;
-}
-
 // mean L² over an image's pixels and channels.
 static double mean_square_of(const Image& image) {
   double sum = 0.0;
@@ -410,11 +398,11 @@ static double mean_square_of(const Image& image) {
 // quadrature), the dimmest first: each measured alone in an aliasing pass, without shadows (an
 // upper bound), ambient or emission, the fog's colour black (it still dims the light).
 static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates, double image_mean_square,
-                            float budget, int divisor, std::vector<std::string>& choices) {
+                            float budget, std::vector<std::string>& choices) {
   if (!(image_mean_square > 0.0)) return;
   std::vector<std::pair<double, size_t>> share;  // (relative RMS, light)
   for (size_t l : candidates) {
-    Scene alone = aliasing_pass(scene, 1, divisor);
+    Scene alone = aliasing_pass(scene, 1);
     alone.lights = {scene.lights[l]};
     for (Object& o : alone.objects) o.emitter_light = -1;
     alone.ambient = rgb(0.0f);
@@ -478,16 +466,14 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
                                (sampled_lights ? 0.55f * 0.55f : 0.0f) + (skippable.empty() ? 0.0f : 0.3f * 0.3f));
   const float share = rest / norm;
   const FrameTransforms transforms = frame_transforms(scene);  // (the copies' camera and size are the scene's)
-  const int pass_divisor = measuring_divisor(scene);
   if (spheres) {
     // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
     double mean_square = 0.0;
     if (has_sphere(chosen, true))
-      mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1, pass_divisor), nullptr, {}, nullptr, {}));
+      mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
     choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
   }
-  // The aliasing that a frame at a quarter of the resolution (less on large frames:
-  // measuring_divisor) shows at 1, 4 and 16 samples; at half the
+  // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples; at half the
   // resolution, on 4 times the pixels, where the quarter has fewer than 32² pixels and the
   // difference of the first two rests on a handful of them (its relative standard error over
   // 1/√8: 8 pixels' worth or fewer). A small sphere's outline in a 64 x 48 frame read 0.37, and
@@ -498,9 +484,9 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   Aliasing aliasing;
   {
     constexpr double kMostUncertain = 0.35;
-    int divisor = pass_divisor;
-    Image one = render_frame(aliasing_pass(chosen, 1, divisor), nullptr, {}, nullptr, {});
-    Image four = render_frame(aliasing_pass(chosen, 4, divisor), nullptr, {}, nullptr, {});
+    int divisor = 4;
+    Image one = render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {});
+    Image four = render_frame(aliasing_pass(chosen, 4), nullptr, {}, nullptr, {});
     if (one.width * one.height < 32 * 32 && one.width < scene.render.width / 2 &&
         difference_uncertainty(one.pixels, four.pixels) > kMostUncertain) {
       divisor = 2;
@@ -515,7 +501,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
   }
-  if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, pass_divisor, choices);
+  if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
   // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
   // resolution): V/level for the worst light, the squared relative error of one point a pixel.
   PilotPass pilot;

@@ -47,7 +47,7 @@ struct RenderSettings {
   // The budget's aliasing passes: every sample sees the same points of an area light (their
   // noise would read as aliasing). Not a scene setting.
   bool one_light_pattern = false;
-  // The same passes, at a fraction of the resolution: a pixel's samples spread over this share of
+  // The same passes, at a quarter of the resolution: a pixel's samples spread over this share of
   // it about its centre, per axis (renderer.cpp's aliasing_pass). Not a scene setting.
   vec2 sample_footprint{1.0f};
   // The same passes' tiles, in pixels (0: rasterizer.h's frame_tile_px()): smaller, so that a pass of a

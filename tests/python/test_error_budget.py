@@ -147,23 +147,6 @@ DEGENERATE = {
 }
 
 
-def test_large_frames_measure_fewer_patches_and_still_meet_the_budget():
-    """At 1024² the measuring passes are at 1/8 of the resolution (measuring_divisor: about 128²
-    pixels a pass, each measuring patches of 2 frame pixels), at 512² a quarter; the 1024² frame
-    still meets its budget against a 16-sample render (itself within 0.003 of converged)."""
-    def spp_line(report):
-        return next(c for c in report["choices"] if c.startswith("render.spp: "))
-
-    doc = scene_doc("cornell.json")
-    _, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.03), base_dir=SCENES), report=True)
-    assert "measured on 0.125 of the image's area" in spp_line(report)
-    doc["image"] = {"width": 1024, "height": 1024}
-    ref = lumen_cpp.render(lumen_cpp.load_scene(doc, base_dir=SCENES), spp=16, seed=0)
-    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.03), base_dir=SCENES), report=True, seed=1)
-    assert "measured on 0.0312 of the image's area" in spp_line(report)
-    assert relative_rmse(img, ref) <= 0.03
-
-
 @pytest.mark.parametrize("name", sorted(DEGENERATE))
 @pytest.mark.filterwarnings("ignore:.*only emission will show")  # (the black scene's, expected)
 def test_auto_stays_finite_on_degenerate_scenes(name):
