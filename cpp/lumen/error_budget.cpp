@@ -286,7 +286,8 @@ int fewest_samples(const Aliasing& a, float budget, double noise) {
     if (within(mid)) hi = mid;
     else lo = mid + 1;
   }
-  return well_stratified_count(lo);  // (the model's curve is stratified samples'; 256 = 16²: never above)
+  // (the model's curve is stratified samples'; 256 = 16²: never above; 4 for 2, above)
+  return std::max(4, well_stratified_count(lo));
 }
 
 std::string describe(const Aliasing& a, int spp) {

@@ -120,7 +120,10 @@ struct Aliasing {
 Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
                           const PixelBuffer& sixteen, EmitterOutlines emitters);
 // The fewest samples per pixel, 1 … 256, with at(spp)² + noise/spp ≤ budget² (noise: the area
-// lights' squared relative error at one sample a pixel; 0 without); 0 if even 256 do not.
+// lights' squared relative error at one sample a pixel; 0 without); 0 if even 256 do not. Never
+// 2: two samples, stratified along one axis and off the pixel's centre, err more than the
+// centred one on smooth shading (scenes/cornell.json at 128², seeds 1-5: 1 spp 0.0292, 2 spp
+// 0.0397-0.0420, 4 spp 0.0152-0.0166), which the curve from e₁ does not know.
 int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);
 std::string describe(const Aliasing& a, int spp);
 

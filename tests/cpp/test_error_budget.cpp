@@ -177,12 +177,13 @@ TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanItCosts) {
   const PixelBuffer one = offset_by(four, 0.05);  // e₁ = 0.0447 (β = ½) .. 0.0485 (β = 1)
   const double sixteenth = 1.0 / 16.0;
   EXPECT_FALSE(sixteen_samples_needed(one, four, 0.05f, sixteenth));  // 1 sample either way
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f, sixteenth));  // 2 (β = ½: 1.25) against 2
-  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f, sixteenth));  // 4 (β = ½: 2.2; 3 is 1 x 3) against 2
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f, sixteenth));  // 4 against 4 (never 2)
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f, sixteenth));  // 4 (β = ½: 2.2; 3 is 1 x 3) against 4
   EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f, sixteenth));   // 20 against 6 (5 is 1 x 5)
   EXPECT_TRUE(sixteen_samples_needed(one, four, 0.01f, 0.25));        // 14 against 8
   EXPECT_FALSE(sixteen_samples_needed(one, four, 0.01f, 1.0));        // against 32
-  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.03f, 0.0));         // (free: wherever they differ)
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f, 0.0));        // (free, but 4 either way)
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.02f, 0.0));         // 6 against 4: free, where they differ
 }
 
 TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
@@ -215,4 +216,16 @@ TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
   EXPECT_NEAR(*scene.objects[1].tessellation_px / scene.render.tessellation_px, 0.25f, 1e-4f);
   EXPECT_NEAR(lit.render.tessellation_px / scene.render.tessellation_px, std::sqrt(5.0f / 2.0f), 1e-3f);
   EXPECT_TRUE(has_sphere(scene, true) && !has_sphere(lit, true) && has_sphere(lit));
+}
+
+// Between one sample (the centre) and four, no count of two: a curve that asks for 2 gets 4.
+TEST(ErrorBudget, TwoSamplesAPixelAreNeverChosen) {
+  Aliasing a;
+  a.e1 = 0.04, a.beta = 0.5;  // e(2) = 0.028 on the curve, e(4) = 0.02
+  EXPECT_EQ(fewest_samples(a, 0.05f), 1);
+  EXPECT_EQ(fewest_samples(a, 0.03f), 4);
+  for (int k = 0; k < 200; ++k) {
+    a.e1 = 0.001 + 0.002 * k, a.beta = 0.5 + 0.0025 * k;
+    for (float budget : {0.1f, 0.03f, 0.01f}) EXPECT_NE(fewest_samples(a, budget), 2) << a.e1 << " " << budget;
+  }
 }

@@ -147,6 +147,19 @@ DEGENERATE = {
 }
 
 
+def test_the_budget_holds_over_seeds_where_two_samples_err_more_than_one():
+    """scenes/cornell.json at 128², budget 0.03: one centred sample errs 0.029, two 0.040-0.042
+    (off the centre, stratified along one axis); auto takes 1 or 4, never 2, at every seed."""
+    doc = scene_doc("cornell.json")
+    scene = lumen_cpp.load_scene(doc, base_dir=SCENES)
+    ref = lumen_cpp.render(scene, width=128, height=128, spp=256, seed=0)
+    auto = lumen_cpp.load_scene(with_budget(doc, 0.03), base_dir=SCENES)
+    for seed in range(1, 5):
+        img, report = lumen_cpp.render(auto, report=True, width=128, height=128, seed=seed)
+        assert chosen(report, "render.spp") != 2
+        assert relative_rmse(img, ref) <= 0.03, seed
+
+
 @pytest.mark.parametrize("name", sorted(DEGENERATE))
 @pytest.mark.filterwarnings("ignore:.*only emission will show")  # (the black scene's, expected)
 def test_auto_stays_finite_on_degenerate_scenes(name):
