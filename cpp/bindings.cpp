@@ -30,6 +30,24 @@ bool is_mesh_array_key(const std::string& path) {
   return false;
 }
 
+// A Python str → UTF-8, or a SceneError naming `path` (a lone surrogate cannot be encoded).
+std::string utf8_text(py::handle h, const std::string& path) {
+  Py_ssize_t size = 0;
+  const char* text = PyUnicode_AsUTF8AndSize(h.ptr(), &size);
+  if (!text) {
+    PyErr_Clear();
+    throw lumen::SceneError(path + ": not valid text (it cannot be encoded as UTF-8: a lone surrogate?)");
+  }
+  return std::string(text, size_t(size));
+}
+
+// numpy's bool_: true or false, not a number (as Python's bool).
+bool is_numpy_bool(py::handle h) {
+  const py::handle t = py::type::of(h);
+  return py::hasattr(t, "__module__") && std::string(py::str(t.attr("__module__"))) == "numpy" &&
+         std::string(py::str(t.attr("__name__"))).rfind("bool", 0) == 0;
+}
+
 // A Python value → JSON. The 2-D numpy arrays of mesh data go to `arrays` without a trip
 // through JSON, referenced as {"$array": k}; any other array becomes a JSON list.
 nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::string& path, int depth = 0) {
@@ -41,6 +59,10 @@ nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::strin
   if (py::isinstance<py::array>(h)) {
     auto a = py::reinterpret_borrow<py::array>(h);
     if (a.ndim() == 2 && is_mesh_array_key(path)) {
+      const char kind = a.dtype().kind();
+      if (kind != 'i' && kind != 'u' && kind != 'f')
+        throw lumen::SceneError(path + ": must be an array of integers or floats, got dtype " +
+                                std::string(py::str(a.dtype())));
       auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
       if (!d) throw lumen::SceneError(path + ": must be a numeric array");
       lumen::NumericArray na;
@@ -65,15 +87,17 @@ nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::strin
     return x;
   }
   if (py::isinstance<py::float_>(h) || py::hasattr(h, "__float__") && !py::isinstance<py::str>(h) &&
-                                           !py::isinstance<py::dict>(h) && !py::isinstance<py::sequence>(h))
+                                           !py::isinstance<py::dict>(h) && !py::isinstance<py::sequence>(h)) {
+    if (is_numpy_bool(h)) return h.cast<bool>();
     return h.cast<double>();
-  if (py::isinstance<py::str>(h)) return h.cast<std::string>();
+  }
+  if (py::isinstance<py::str>(h)) return utf8_text(h, path);
   if (py::isinstance<py::dict>(h)) {
     nlohmann::json obj = nlohmann::json::object();
     for (auto item : py::reinterpret_borrow<py::dict>(h)) {
       if (!py::isinstance<py::str>(item.first))
         throw lumen::SceneError(path + ": keys must be strings, got " + std::string(py::str(item.first)));
-      std::string key = item.first.cast<std::string>();
+      std::string key = utf8_text(item.first, path.empty() ? "<key>" : path + ".<key>");
       obj[key] = to_json(item.second, arrays, path.empty() ? key : path + "." + key, depth + 1);
     }
     return obj;
@@ -262,6 +286,18 @@ PYBIND11_MODULE(_core, m) {
       "A render stopped because its progress callback returned a false value.";
   py::register_exception<lumen::ImageWriteError>(m, "ImageWriteError", PyExc_OSError).doc() =
       "An image could not be written (a missing folder, a full disk, ...); the file is not left half-written.";
+  // Bad input → ValueError, its message decoded with U+FFFD for bytes that are not UTF-8 (a message
+  // may quote the input's: pybind11's own translation then raised UnicodeDecodeError instead).
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      PyObject* message = PyUnicode_DecodeUTF8(what.data(), Py_ssize_t(what.size()), "replace");
+      PyErr_SetObject(PyExc_ValueError, message);
+      Py_XDECREF(message);
+    }
+  });
   m.attr("MAX_EXPOSURE_STOPS") = lumen::kMaxExposureStops;
 
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",

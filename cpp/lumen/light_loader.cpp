@@ -1,5 +1,6 @@
 #include "light_loader.h"
 
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
@@ -57,8 +58,11 @@ AreaLight parse_area(const JsonField& f, std::vector<std::string>& warnings) {
   a.set_frame(mat4(1.0f));
   float area = 0.0f;
   for (int k = 0; k < a.samples; ++k) area += a.sample(k, 0u).area;
-  if (!(area > 1e-12f) || !std::isfinite(area))
-    f.fail("the light's area is " + std::to_string(area) + " after its transform: it must be > 0");
+  if (!(area > 1e-12f) || !std::isfinite(area)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", double(area));
+    f.fail(std::string("the light's area is ") + got + " after its transform: it must be above 1e-12 and finite");
+  }
   return a;
 }
 

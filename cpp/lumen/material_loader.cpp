@@ -55,12 +55,17 @@ rgb colour_or_texture(const JsonField& f, const char* key, rgb fallback, const s
   return t->scale * t->levels.back().texels[0];
 }
 
+// The largest index (η, k, Cauchy's A and B) taken: real materials stay below ~100, a glTF
+// material's F0 near 1 reaches 4e6 (gltf_loader.cpp); from ~2e19 on, the Fresnel equations'
+// squares overflow float (NaN pixels).
+constexpr double kMaxIndex = 1e7;
+
 // "ior": a number, [r, g, b], or {"cauchy": [A, B]} with n(λ) = A + B/λ², λ in µm.
 void parse_ior(const JsonField& f, FresnelTerm& fr) {
   if (f.json().is_object()) {
     auto c = f.at("cauchy").numbers(2);
-    if (!(c[0] > 0.0)) f.at("cauchy")[0].fail("Cauchy's A must be > 0");
-    if (c[1] < 0.0) f.at("cauchy")[1].fail("Cauchy's B must be ≥ 0 (µm²)");
+    if (!(c[0] > 0.0 && c[0] <= kMaxIndex)) f.at("cauchy")[0].fail("Cauchy's A must be in (0, 1e7]");
+    if (!(c[1] >= 0.0 && c[1] <= kMaxIndex)) f.at("cauchy")[1].fail("Cauchy's B must be in [0, 1e7] (µm²)");
     fr.cauchy_a = float(c[0]);
     fr.cauchy_b = float(c[1]);
     fr.dispersive = true;
@@ -69,7 +74,7 @@ void parse_ior(const JsonField& f, FresnelTerm& fr) {
   }
   rgb v = f.colour();
   for (int i = 0; i < 3; ++i)
-    if (!(v[i] > 0.0f)) f.fail("an index of refraction must be > 0");
+    if (!(v[i] > 0.0f && v[i] <= kMaxIndex)) f.fail("an index of refraction must be in (0, 1e7]");
   fr.ior = v;
 }
 
@@ -101,8 +106,10 @@ Microfacet parse_microfacet(const JsonField& f, Material& m) {
   if (has_eta) {
     fr.eta = f.at("eta").colour();
     fr.k = f.at("k").colour();
-    for (int i = 0; i < 3; ++i)
-      if (!(fr.eta[i] > 0.0f)) f.at("eta").fail("a conductor's η must be > 0");
+    for (int i = 0; i < 3; ++i) {
+      if (!(fr.eta[i] > 0.0f && fr.eta[i] <= kMaxIndex)) f.at("eta").fail("a conductor's η must be in (0, 1e7]");
+      if (!(fr.k[i] >= 0.0f && fr.k[i] <= kMaxIndex)) f.at("k").fail("a conductor's k must be in [0, 1e7]");
+    }
   }
   const bool conductor_data = has_metal || has_eta;
   std::string kind = f.has("fresnel") ? f.at("fresnel").one_of({"exact", "schlick", "conductor"})

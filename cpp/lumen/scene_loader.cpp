@@ -372,9 +372,14 @@ Scene load_scene(const nlohmann::json& doc, const std::string& source, const std
 }
 
 Scene load_scene_file(const std::string& path) {
-  if (fs::is_directory(path)) throw SceneError(path + ": is a folder, not a scene file");
   std::error_code ec;
-  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) throw SceneError(path + ": is not a regular file");
+  const fs::file_status status = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {  // (a name too long, a loop of links, ...)
+    const std::string shown = path.size() > 200 ? path.substr(0, 120) + "..." + path.substr(path.size() - 60) : path;
+    throw SceneError(shown + ": cannot open the scene file (" + ec.message() + ")");
+  }
+  if (fs::is_directory(status)) throw SceneError(path + ": is a folder, not a scene file");
+  if (fs::exists(status) && !fs::is_regular_file(status)) throw SceneError(path + ": is not a regular file");
   if (is_gltf_path(path)) return load_gltf(path);
   std::ifstream in(path);
   if (!in) throw SceneError(path + ": cannot open the scene file");

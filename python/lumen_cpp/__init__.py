@@ -48,7 +48,7 @@ def load_scene(path_or_dict: _FilePath | Mapping[str, Any], base_dir: _FilePath 
     if isinstance(path_or_dict, Mapping):
         scene = _core.load_scene_dict(dict(path_or_dict), os.fspath(base_dir) if base_dir else os.getcwd())
     elif isinstance(path_or_dict, (str, os.PathLike)):
-        scene = _core.load_scene_file(os.fspath(path_or_dict))
+        scene = _core.load_scene_file(_checked_path(path_or_dict, "load_scene"))
     else:
         raise TypeError(f"load_scene: expected a path or a dict, got {type(path_or_dict).__name__}")
     for w in scene.warnings:
@@ -126,13 +126,21 @@ def save_image(image: npt.ArrayLike, path: _FilePath, exposure: float | None = N
     The file appears only once complete; a failed write raises ImageWriteError (an OSError).
     """
     image_array = np.asarray(image)
-    if image_array.ndim != 3 or image_array.shape[2] != 3:
-        raise ValueError(f"save_image: expected an (H, W, 3) array, got shape {image_array.shape}")
-    path = os.fspath(path)
+    if image_array.ndim != 3 or image_array.shape[2] != 3 or 0 in image_array.shape:
+        raise ValueError(f"save_image: expected an (H, W, 3) array of at least one pixel, got shape {image_array.shape}")
+    path = _checked_path(path, "save_image")
     _check_png_only(path, exposure, tonemap, "save_image(): exposure and tonemap")
     shown = image if isinstance(image, Image) else Image  # the class holds the defaults, 0 and "clamp"
     _core.save_image(image_array, path, shown.exposure if exposure is None else exposure,
                      shown.tonemap if tonemap is None else tonemap)
+
+
+def _checked_path(path: _FilePath, what: str) -> str:
+    """os.fspath(path), refusing a NUL character (C++ would read the name only up to it)."""
+    text = os.fspath(path)
+    if "\0" in text:
+        raise ValueError(f"{what}: the path contains a NUL character: {text[:200]!r}")
+    return text
 
 
 def _check_png_only(path: str, exposure: float | None, tonemap: str | None, what: str) -> None:

@@ -293,6 +293,26 @@ CASES += [
     Case("camera:up zero", put("camera.up", [0, 0, 0]), "camera.up"),
 ]
 
+# --- indices of refraction past float's reach (the Fresnel equations gave NaN from ~2e19 on) --
+CASES += [
+    bad("materials.white", {"model": "microfacet", "ior": 1e20}, id="material:ior 1e20",
+        expect="materials.white.ior", also=("1e7",)),
+    bad("materials.white", {"model": "microfacet", "ior": [1.5, 1.5, 1e20]}, id="material:ior rgb 1e20",
+        expect="materials.white.ior"),
+    bad("materials.white", {"model": "microfacet", "ior": {"cauchy": [1.5, 1e30]}}, id="material:cauchy B 1e30",
+        expect="materials.white.ior.cauchy[1]"),
+    bad("materials.white", {"model": "microfacet", "eta": 1e30, "k": 1e30, "fresnel": "schlick"},
+        id="material:eta 1e30", expect="materials.white.eta"),
+    bad("materials.white", {"model": "microfacet", "eta": 0.2, "k": -1}, id="material:k negative",
+        expect="materials.white.k"),
+]
+
+# --- scales past float's reach: the message gives the determinant, not "0" ------------------
+CASES += [
+    bad("objects[0].transform", {"scale": 1e14}, id="transform:scale 1e14", also=("inf",)),
+    bad("objects[0].transform", {"scale": 1e-11}, id="transform:scale 1e-11", also=("1e-33",)),
+]
+
 # --- transforms -----------------------------------------------------------------------------
 CASES += [
     bad("objects[0].transform", [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1]],
@@ -719,3 +739,76 @@ def test_binary_bad_output_path(base_file, tmp_path, name):
     out = tmp_path / name
     expect_binary_error(run_lumen(base_file, out), out, name.split("/")[-1])
     assert not (tmp_path / "no_such_folder").exists()
+
+
+# --- text and paths that C++ cannot take as they are ----------------------------------------
+def test_a_lone_surrogate_names_its_field():
+    d = base()
+    d["objects"][1]["material"] = "\udcff"
+    with pytest.raises(ValueError, match=r"objects\[1\]\.material: not valid text"):
+        lumen_cpp.load_scene(d)
+
+
+def test_bytes_that_are_not_utf8_in_a_scene_file_give_a_value_error(tmp_path):
+    text = json.dumps(base()).replace('"white"', '"wh\u0000ite"', 1).encode()
+    path = tmp_path / "scene.json"
+    path.write_bytes(json.dumps(base()).replace('"material": "white"}', '"material": "w\xff\xfe"}').encode("latin-1"))
+    with pytest.raises(ValueError) as e:
+        lumen_cpp.load_scene(path)
+    assert "scene.json" in str(e.value)
+
+
+def test_a_nul_in_a_path_is_refused(tmp_path):
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(base()))
+    with pytest.raises(ValueError, match="NUL"):
+        lumen_cpp.load_scene(str(path) + "\0x")
+    with pytest.raises(ValueError, match="NUL"):
+        lumen_cpp.save_image(np.zeros((2, 2, 3), np.float32), str(tmp_path / "out.png") + "\0x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.json"]
+
+
+def test_a_path_too_long_says_it_cannot_open_the_scene_file():
+    with pytest.raises(ValueError, match="cannot open the scene file") as e:
+        lumen_cpp.load_scene("a" * 5000 + ".json")
+    assert len(str(e.value)) < 400
+
+
+@pytest.mark.parametrize("shape", [(0, 0, 3), (0, 4, 3)], ids=str)
+@pytest.mark.parametrize("ext", [".png", ".exr", ".npy"])
+def test_save_image_refuses_an_empty_image(tmp_path, shape, ext):
+    with pytest.raises(ValueError, match="at least one pixel"):
+        lumen_cpp.save_image(np.zeros(shape, np.float32), tmp_path / ("out" + ext))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_numpy_bools_are_not_numbers():
+    d = base()
+    d["image"]["width"] = np.bool_(True)
+    with pytest.raises(ValueError, match="image.width"):
+        lumen_cpp.load_scene(d)
+    d = base()
+    d["render"]["shadows"] = np.False_
+    lumen_cpp.load_scene(d)  # a bool where a bool is wanted
+    d = base()
+    d["objects"].append({"type": "mesh", "material": "white", "vertices": np.array(TRIANGLE, dtype=complex),
+                         "indices": np.array([[0, 1, 2]])})
+    with pytest.raises(ValueError, match=r"objects\[2\]\.vertices.*dtype complex"):
+        lumen_cpp.load_scene(d)
+
+
+@pytest.mark.parametrize("material", [
+    {"model": "microfacet", "ior": 1e7}, {"model": "microfacet", "eta": 1e7, "k": 1e7},
+    {"model": "microfacet", "eta": 1e7, "k": 1e7, "fresnel": "schlick"},
+    {"model": "microfacet", "ior": {"cauchy": [1e7, 1e7]}}], ids=str)
+@pytest.mark.parametrize("spectral", [0, 8])
+def test_the_largest_index_taken_stays_finite(material, spectral):
+    """At the loader's cap, 1e7 (a glTF F0 near 1 reaches 4e6), over random and grazing directions."""
+    rng = np.random.default_rng(7)
+    def directions(k):
+        v = rng.normal(size=(k, 3))
+        v[:, 2] = np.abs(v[:, 2])
+        v[: k // 10, 2] = 1e-7
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
+    f = lumen_cpp.brdf(material, directions(5000), directions(5000), [0.0, 0.0, 1.0], spectral=spectral)
+    assert np.isfinite(f).all() and (f >= 0).all()

@@ -385,6 +385,11 @@ MALFORMED = {
     "descending_horizontal": (ies_text([0, 90], [0, 90, 45], [[1, 1], [1, 1], [1, 1]]), r"horizontal angles must ascend"),
     "horizontal_not_from_0": (ies_text([0, 90], [10, 90], [[1, 1], [1, 1]]), r"horizontal angles must start at 0"),
     "zero_multiplier": (_replace_numbers(_good(), "1 -1 1 3", "1 -1 0 3"), r"candela multiplier must be > 0"),
+    "candela_overflow": (_replace_numbers(_good(), "100 50 0", "100 1e39 0"), r"candela value times the multiplier is 1e\+39, above 1e30"),
+    "multiplied_overflow": (_replace_numbers(_replace_numbers(_good(), "1 -1 1 3", "1 -1 1e20 3"), "100 50 0", "100 1e20 0"),
+                            r"candela value times the multiplier is 1e\+40, above 1e30"),
+    "fractional_count_shown_short": (_replace_numbers(_good(), "1 -1 1 3 1 1", "1 -1 1 2.5 1 1"),
+                                     r"must be an integer in \[\d+, \d+\], got 2\.5$"),
     "truncated_header": ("IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3\n", r"ends before"),
 }
 
