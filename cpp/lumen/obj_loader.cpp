@@ -1,6 +1,8 @@
 #include "obj_loader.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,12 +14,70 @@
 
 namespace lumen {
 
+// What tinyobjloader takes without a word: a coordinate that is not a number ("nan", "abc") read
+// as 0, a vertex of 2 coordinates, a face index that is not an integer ("2.5" read as 2) or beyond
+// 32 bits (4294967299 wrapped to 3). One pass over the file's v, vn, vt and f lines first.
+static void check_obj_numbers(const std::string& path, const std::string& where) {
+  std::ifstream in(path);
+  std::string line;
+  size_t number = 0;
+  auto fail = [&](const std::string& problem) {
+    throw SceneError(where + ".file: \"" + path + "\": line " + std::to_string(number) + ": " + problem);
+  };
+  auto shown = [](const char* b, const char* e) {
+    const std::string t(b, e);
+    return "\"" + (t.size() > 40 ? t.substr(0, 40) + "..." : t) + "\"";
+  };
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (std::getline(in, line)) {
+    ++number;
+    const char *c = line.c_str(), *end = c + line.size();
+    while (c < end && space(*c)) ++c;
+    const char* key = c;
+    while (c < end && !space(*c)) ++c;
+    const std::string k(key, c);
+    const bool coords = k == "v" || k == "vn" || k == "vt";
+    if (!coords && k != "f") continue;
+    int count = 0;
+    while (true) {
+      while (c < end && space(*c)) ++c;
+      if (c == end || *c == '#') break;
+      const char* token = c;
+      while (c < end && !space(*c)) ++c;
+      ++count;
+      if (coords) {
+        char* stop = nullptr;
+        const double x = std::strtod(token, &stop);
+        if (stop != c) fail(k + ": " + shown(token, c) + " is not a number");
+        if (!std::isfinite(x)) fail(k + ": " + shown(token, c) + " is not a finite number");
+        continue;
+      }
+      // f: v, v/t, v//n or v/t/n, each index a nonzero integer of 32 bits (negative: relative)
+      for (const char* part = token; part < c;) {
+        const char* slash = std::find(part, c, '/');
+        if (slash == part && part != token) {  // (an empty uv index: v//n)
+          part = slash + 1;
+          continue;
+        }
+        char* stop = nullptr;
+        const long long i = std::strtoll(part, &stop, 10);
+        if (slash == part || stop != slash || i == 0 || i > 2147483647LL || i < -2147483647LL)
+          fail("f: " + shown(token, c) + ": an index must be a nonzero integer of at most 2147483647");
+        part = slash + 1;
+      }
+    }
+    if (k == "v" && count < 3) fail("v: a vertex needs 3 coordinates, got " + std::to_string(count));
+    if (k == "vn" && count < 3) fail("vn: a normal needs 3 coordinates, got " + std::to_string(count));
+  }
+}
+
 Mesh load_obj(const std::string& path, const std::string& where) {
   std::error_code ec;
   if (!std::ifstream(path).good())
     throw SceneError(where + ".file: cannot open \"" + path + "\"");
   if (!std::filesystem::is_regular_file(path, ec))
     throw SceneError(where + ".file: \"" + path + "\" is not a regular file");
+  check_obj_numbers(path, where);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;

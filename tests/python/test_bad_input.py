@@ -519,6 +519,11 @@ OBJ_CASES = [
     ObjCase("negative_index.obj"),
     ObjCase("normal_index.obj", ("normal", "7")),
     ObjCase("huge_vertex.obj"),
+    ObjCase("nan_vertex.obj", ("line 2", "nan", "not a finite number")),
+    ObjCase("word_vertex.obj", ("line 2", "abc", "not a number")),
+    ObjCase("two_coordinates.obj", ("line 2", "3 coordinates")),
+    ObjCase("wrapped_index.obj", ("line 5", "4294967299")),
+    ObjCase("fractional_index.obj", ("line 5", "2.5", "integer")),
 ]
 
 
