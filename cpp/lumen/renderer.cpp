@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -272,23 +273,49 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   const std::thread::id caller = std::this_thread::get_id();
   auto reported = Clock::now();
   bool cancelled = false;
-  parallel_for(tiles, workers, [&](size_t t, int index) {
-    if (stop) return;
-    TileVisibility& vis = cache->visibility[size_t(index)];
-    ShadingScratch& scratch = *cache->scratch[size_t(index)];
-    auto a = Clock::now();
-    rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
-    auto b = Clock::now();
-    rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
-    auto c = Clock::now();
-    raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
-    shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
-    ++done;
-    if (progress && std::this_thread::get_id() == caller && c - reported >= std::chrono::milliseconds(50)) {
-      reported = c;
-      if (!progress(double(done) / double(tiles))) cancelled = true, stop = true;  // (a throw stops the loop)
+  // Progress, on the caller's thread, about every 50 ms: between tiles, and within a tile between
+  // its samples (shading.h's FrameShading::poll: a tile may take seconds, a small frame is one
+  // tile). A cancel stops every thread at its next poll (a throw ends the loop).
+  struct Stopped {};
+  int countdown = 0;  // (the clock read at every 16th poll of the caller's thread)
+  const std::function<void()> poll = [&] {
+    if (stop.load(std::memory_order_relaxed)) throw Stopped{};
+    if (!progress || std::this_thread::get_id() != caller || --countdown > 0) return;
+    countdown = 16;
+    const auto now = Clock::now();
+    if (now - reported < std::chrono::milliseconds(50)) return;
+    reported = now;
+    bool go_on = false;
+    try {
+      go_on = progress(double(done) / double(tiles));
+    } catch (...) {  // (Ctrl-C from Python, or the callback's own error: the others stop too)
+      stop = true;
+      throw;
     }
-  });
+    if (!go_on) {
+      cancelled = true, stop = true;
+      throw Stopped{};
+    }
+  };
+  if (progress) shading.poll = &poll;
+  try {
+    parallel_for(tiles, workers, [&](size_t t, int index) {
+      if (stop) return;
+      TileVisibility& vis = cache->visibility[size_t(index)];
+      ShadingScratch& scratch = *cache->scratch[size_t(index)];
+      auto a = Clock::now();
+      rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
+      auto b = Clock::now();
+      rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
+      auto c = Clock::now();
+      raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+      shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
+      ++done;
+      poll();
+    });
+  } catch (const Stopped&) {
+  }
+  shading.poll = nullptr;
   if (cancelled) throw RenderCancelled();
   int64_t shadow_ns = 0;
   std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light

@@ -399,6 +399,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     sc.gouraud.clear();
     // Light l at one sample, one sample at a time: every light and model, every shading mode.
     auto light_sample = [&](const SurfaceSample& s, uint32_t owner) {
+      if (f.poll) (*f.poll)();
       const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
       const ivec2 pos = vis.position[s.sample];
       const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
@@ -462,6 +463,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         for (size_t i = 0; i < b.size(); ++i) light_sample(b.surface(i), batch_owner(m, i));
         continue;
       }
+      if (f.poll) (*f.poll)();
       light_batch(b, light);
       float *rr = b.rad_r.data(), *rg = b.rad_g.data(), *rb = b.rad_b.data();
       const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();

@@ -9,6 +9,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -49,6 +50,9 @@ struct FrameShading {
   std::vector<std::optional<ViewLight>> pilot_light;
   std::vector<double> pilot_mean_square;
   bool pilot_pass = false;  // only the pilots, to measure pilot_mean_square (nothing else is lit)
+  // Called between a tile's samples and batches (at least every few ms of shading): it reports
+  // progress on the caller's thread and throws to stop the render (renderer.cpp). May be null.
+  const std::function<void()>* poll = nullptr;
 };
 
 // Fills the per-material parts of `f` (tangents, spectral parameters) for this frame.

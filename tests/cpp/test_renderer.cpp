@@ -258,6 +258,23 @@ TEST(Renderer, ProgressFalseCancelsLongRender) {
   EXPECT_LT(ms, 3000.0) << "cancellation took " << ms << " ms";
 }
 
+// A frame of one tile is cancelled within it (FrameShading::poll): 100,000 lights on 16 samples
+// a pixel take seconds (one 16 x 16 tile); the cancel, asked 50 ms in, ends it soon after.
+TEST(Renderer, ProgressFalseCancelsWithinATile) {
+  Scene s = rectangle_scene(16);
+  s.render.spp = 16;
+  s.render.threads = 2;
+  ASSERT_EQ(frame_tile_px(s.render.spp), 16);
+  const Light light = s.lights[0];
+  s.lights.assign(100000, light);
+  int calls = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(render(s, nullptr, [&](double) { return ++calls == 1; }), RenderCancelled);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(calls, 2) << "asked at the start, then once within the tile";
+  EXPECT_LT(ms, 600.0) << "cancellation took " << ms << " ms";
+}
+
 // Progress that returns true: called with fractions in [0, 1], non-decreasing, ending at 1.
 TEST(Renderer, ProgressReportsFractions) {
   Scene s = rectangle_scene(64);

@@ -2,7 +2,10 @@
 as before, a missing tqdm is a clear ImportError, anything else a TypeError."""
 from __future__ import annotations
 
+import json
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -69,3 +72,19 @@ def test_without_tqdm(monkeypatch):
 def test_bad_progress(bad):
     with pytest.raises(TypeError, match="progress must be True, a callable or None"):
         lumen_cpp.render(SCENE, progress=bad)
+
+
+def test_a_one_tile_render_is_cancelled_within_its_tile():
+    """16 x 16 pixels are one tile; at 256 samples a pixel and 4096 points on the area light it
+    would take about 50 s: the callback is still asked about every 50 ms, and a False stops it."""
+    doc = json.loads((Path(__file__).resolve().parents[2] / "scenes" / "cornell_area.json").read_text())
+    doc["image"] = {"width": 16, "height": 16}
+    doc["render"] = dict(doc.get("render", {}), spp=256)
+    doc["lights"][0]["samples"] = 4096
+    scene = lumen_cpp.load_scene(doc, base_dir=Path(__file__).resolve().parents[2] / "scenes")
+    calls = []
+    t0 = time.perf_counter()
+    with pytest.raises(lumen_cpp.RenderCancelled):
+        lumen_cpp.render(scene, progress=lambda f: calls.append(f) or len(calls) < 2)
+    assert len(calls) == 2
+    assert time.perf_counter() - t0 < 2.0
