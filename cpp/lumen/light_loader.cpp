@@ -1,7 +1,7 @@
 #include "light_loader.h"
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <glm/gtc/constants.hpp>
