@@ -268,8 +268,13 @@ TEST(Renderer, ProgressFalseCancelsWithinATile) {
   const Light light = s.lights[0];
   s.lights.assign(100000, light);
   int calls = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_THROW(render(s, nullptr, [&](double) { return ++calls == 1; }), RenderCancelled);
+  auto t0 = std::chrono::steady_clock::now();  // (from the first call, as the tiles start)
+  EXPECT_THROW(render(s, nullptr,
+                      [&](double) {
+                        if (++calls == 1) t0 = std::chrono::steady_clock::now();
+                        return calls == 1;
+                      }),
+               RenderCancelled);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(calls, 2) << "asked at the start, then once within the tile";
   EXPECT_LT(ms, 600.0) << "cancellation took " << ms << " ms";
