@@ -16,11 +16,17 @@ static const char* type_name(const nlohmann::json& j) {
   return "an object";
 }
 
-static std::string show(double x) {
+std::string show_number(double x) {
   std::ostringstream s;
   s << x;
   return s.str();
 }
+
+std::string show_text(const std::string& text) {
+  return text.size() <= 80 ? text : text.substr(0, 80) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
+static std::string show(double x) { return show_number(x); }
 
 void JsonField::fail(const std::string& problem) const {
   throw SceneError(*source_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " + problem);
@@ -109,7 +115,7 @@ std::string JsonField::one_of(std::initializer_list<const char*> choices) const 
     if (s == c) return s;
     list += std::string(list.empty() ? "" : ", ") + "\"" + c + "\"";
   }
-  fail("unknown value \"" + s + "\" (expected one of " + list + ")");
+  fail("unknown value \"" + show_text(s) + "\" (expected one of " + list + ")");
 }
 
 std::vector<double> JsonField::numbers(size_t n) const {
@@ -147,7 +153,7 @@ void JsonField::warn_unknown_keys(std::initializer_list<const char*> known,
     bool ok = false;
     for (const char* c : known) ok = ok || k == c;
     if (!ok)
-      warnings.push_back(*source_ + ": " + (path_.empty() ? "" : path_ + ".") + k +
+      warnings.push_back(*source_ + ": " + (path_.empty() ? "" : path_ + ".") + show_text(k) +
                          ": unknown key, ignored");
   }
 }

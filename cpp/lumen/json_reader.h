@@ -12,6 +12,11 @@
 
 namespace lumen {
 
+// How messages show what they quote: a number as %g does (1e+39, 2.5, not std::to_string's
+// 40 digits or 2.500000), a text cut to its first 80 characters (a 50 MB string is not echoed).
+std::string show_number(double x);
+std::string show_text(const std::string& text);
+
 class JsonField {
  public:
   JsonField(const nlohmann::json& value, std::string path, const std::string& source)

@@ -1,7 +1,6 @@
 #include "light_loader.h"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include <glm/gtc/constants.hpp>
@@ -58,11 +57,8 @@ AreaLight parse_area(const JsonField& f, std::vector<std::string>& warnings) {
   a.set_frame(mat4(1.0f));
   float area = 0.0f;
   for (int k = 0; k < a.samples; ++k) area += a.sample(k, 0u).area;
-  if (!(area > 1e-12f) || !std::isfinite(area)) {
-    char got[32];
-    std::snprintf(got, sizeof got, "%g", double(area));
-    f.fail(std::string("the light's area is ") + got + " after its transform: it must be above 1e-12 and finite");
-  }
+  if (!(area > 1e-12f) || !std::isfinite(area))
+    f.fail("the light's area is " + show_number(area) + " after its transform: it must be above 1e-12 and finite");
   return a;
 }
 
@@ -96,7 +92,7 @@ Light parse_light(const JsonField& f, const std::string& base_dir, std::vector<s
     if (auto v = f.find("exponent")) s.exponent = float(v->number_in(0.0, 1e6));
     if (auto v = f.find("cutoff_deg")) {
       double c = v->number();
-      if (!(c > 0.0 && c <= 180.0)) v->fail("must be in (0, 180], got " + std::to_string(c));
+      if (!(c > 0.0 && c <= 180.0)) v->fail("must be in (0, 180], got " + show_number(c));
       s.cos_cutoff = float(std::cos(glm::radians(c)));
     }
     s.attenuation = parse_attenuation(f);

@@ -10,7 +10,7 @@ namespace {
 
 float phong_exponent(const JsonField& f) {
   double n = f.number();
-  if (n < 1.0) f.fail("the Phong exponent must be ≥ 1, got " + std::to_string(n));
+  if (n < 1.0) f.fail("the Phong exponent must be ≥ 1, got " + show_number(n));
   return float(n);
 }
 

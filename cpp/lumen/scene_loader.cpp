@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <cstdio>
 #include <sstream>
 
@@ -27,7 +28,7 @@ ShadingMode parse_shading_mode(const std::string& name, const std::string& where
   if (name == "phong") return ShadingMode::phong;
   if (name == "gouraud") return ShadingMode::gouraud;
   if (name == "flat") return ShadingMode::flat;
-  throw SceneError(where + ": unknown shading mode \"" + name +
+  throw SceneError(where + ": unknown shading mode \"" + show_text(name) +
                    "\" (expected \"phong\", \"gouraud\" or \"flat\")");
 }
 
@@ -103,7 +104,7 @@ struct Loader {
     if (auto v = f.find("fov_deg")) {
       c.fov_deg = float(v->number());
       if (!(c.fov_deg > 0.0f && c.fov_deg < 180.0f))
-        v->fail("must be between 0 and 180 degrees (exclusive), got " + std::to_string(c.fov_deg));
+        v->fail("must be between 0 and 180 degrees (exclusive), got " + show_number(c.fov_deg));
     }
     if (auto v = f.find("fov_axis")) c.fov_axis_x = v->one_of({"x", "y"}) == "x";
     if (auto v = f.find("near")) c.near = float(v->positive());
@@ -253,7 +254,7 @@ struct Loader {
     std::vector<const char*> common = {"type", "material", "transform", "two_sided", "name"};
     JsonField mat = f.at("material");
     auto it = material_index.find(mat.string());
-    if (it == material_index.end()) mat.fail("no material named \"" + mat.string() + "\" in \"materials\"");
+    if (it == material_index.end()) mat.fail("no material named \"" + show_text(mat.string()) + "\" in \"materials\"");
     o.material = it->second;
     if (auto v = f.find("two_sided")) o.two_sided = v->boolean();
     if (auto v = f.find("shading")) o.shading = parse_shading_mode(v->one_of({"phong", "gouraud", "flat"}), v->path());
@@ -303,7 +304,7 @@ struct Loader {
       g.start = f.has("start") ? float(f.at("start").number_in(0.0, 1e30)) : 0.0f;
       JsonField end = f.at("end");
       g.end = float(end.number_in(0.0, 1e30));
-      if (!(g.end > g.start)) end.fail("must be greater than fog.start (" + std::to_string(g.start) + ")");
+      if (!(g.end > g.start)) end.fail("must be greater than fog.start (" + show_number(g.start) + ")");
     } else {
       g.density = float(f.at("density").number_in(0.0, 1e30));
     }
@@ -371,6 +372,38 @@ Scene load_scene(const nlohmann::json& doc, const std::string& source, const std
   return std::move(loader.scene);
 }
 
+// nlohmann::json keeps the last of an object's repeated keys without a word ({"fov_deg": 45,
+// "fov_deg": 0}, two materials of one name): a repeated key is an error naming its path.
+static nlohmann::json parse_without_repeated_keys(std::istream& in, const std::string& path) {
+  struct Level {
+    bool array;
+    long index = -1;  // (arrays: the element being read)
+    std::string key;  // (objects: the key being read)
+    std::set<std::string> keys;
+  };
+  std::vector<Level> levels;
+  auto where = [&] {
+    std::string w;
+    for (const Level& l : levels) w += l.array ? "[" + std::to_string(l.index) + "]" : (w.empty() ? "" : ".") + l.key;
+    return w;
+  };
+  using Event = nlohmann::json::parse_event_t;
+  return nlohmann::json::parse(in, [&](int, Event event, nlohmann::json& parsed) {
+    const bool element = !levels.empty() && levels.back().array;
+    if (element && (event == Event::object_start || event == Event::array_start || event == Event::value))
+      ++levels.back().index;
+    if (event == Event::object_start || event == Event::array_start) levels.push_back({event == Event::array_start});
+    if (event == Event::object_end || event == Event::array_end) levels.pop_back();
+    if (event == Event::key) {
+      Level& l = levels.back();
+      l.key = parsed.get<std::string>();
+      if (!l.keys.insert(l.key).second)
+        throw SceneError(path + ": " + where() + ": the key appears twice in its object (JSON keeps one of them)");
+    }
+    return true;
+  });
+}
+
 Scene load_scene_file(const std::string& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -385,7 +418,7 @@ Scene load_scene_file(const std::string& path) {
   if (!in) throw SceneError(path + ": cannot open the scene file");
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
+    doc = parse_without_repeated_keys(in, path);
   } catch (const nlohmann::json::exception& e) {
     throw SceneError(path + ": not valid JSON: " + e.what());
   }

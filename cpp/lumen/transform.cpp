@@ -1,7 +1,6 @@
 #include "transform.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -30,9 +29,7 @@ mat4 parse_transform(const JsonField& field, std::vector<std::string>& warnings)
   }
   float det = glm::determinant(mat3(m));
   if (!std::isfinite(det) || std::fabs(det) < 1e-30f) {
-    char got[32];
-    std::snprintf(got, sizeof got, "%g", double(det));
-    field.fail(std::string("the transform's 3x3 part has determinant ") + got +
+    field.fail("the transform's 3x3 part has determinant " + show_number(det) +
                " in float: singular, or scaled too far (it must be finite and at least 1e-30 in size)");
   }
   if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f)

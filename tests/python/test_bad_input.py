@@ -817,3 +817,27 @@ def test_the_largest_index_taken_stays_finite(material, spectral):
         return v / np.linalg.norm(v, axis=1, keepdims=True)
     f = lumen_cpp.brdf(material, directions(5000), directions(5000), [0.0, 0.0, 1.0], spectral=spectral)
     assert np.isfinite(f).all() and (f >= 0).all()
+
+
+@pytest.mark.parametrize("text, path", [
+    ('"fov_deg": 40, "fov_deg": 0', "camera.fov_deg"),
+    ('"fov_deg": 40, "near": 0.1, "fov_deg": 40', "camera.fov_deg"),
+], ids=["different values", "same value"])
+def test_a_repeated_key_is_an_error(tmp_path, text, path):
+    """JSON parsers keep one of an object's repeated keys without a word: the file is refused."""
+    doc = json.dumps(base()).replace('"fov_deg": 40', text, 1)
+    scene = tmp_path / "scene.json"
+    scene.write_text(doc)
+    with pytest.raises(ValueError, match=re.escape(path) + ": the key appears twice"):
+        lumen_cpp.load_scene(scene)
+    if LUMEN is not None:
+        out = tmp_path / "out.png"
+        expect_binary_error(run_lumen(scene, out), out, path, "twice")
+
+
+def test_a_repeated_material_name_is_an_error(tmp_path):
+    doc = json.dumps(base()).replace('"materials": {', '"materials": {"white": {"model": "lambert"}, ', 1)
+    scene = tmp_path / "scene.json"
+    scene.write_text(doc)
+    with pytest.raises(ValueError, match=r"materials\.white: the key appears twice"):
+        lumen_cpp.load_scene(scene)

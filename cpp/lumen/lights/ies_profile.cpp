@@ -2,21 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "../errors.h"
+#include "../json_reader.h"
 
 namespace lumen {
 
-// x as %g prints it (std::to_string's %f shows 1e39 as 40 digits, 2.5 as 2.500000).
-static std::string shortest(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
 namespace {
 
 // The numbers after the keyword lines, with the line each came from (for messages).
@@ -37,7 +31,7 @@ struct Numbers {
     double x = take(what);
     if (std::floor(x) != x || x < lo || x > hi)
       throw SceneError(where + ": line " + std::to_string(l) + ": " + what + " must be an integer in [" +
-                       std::to_string(lo) + ", " + std::to_string(hi) + "], got " + shortest(x));
+                       std::to_string(lo) + ", " + std::to_string(hi) + "], got " + show_number(x));
     return int(x);
   }
 };
@@ -131,7 +125,7 @@ IesProfile parse_ies(const std::string& text, const std::string& where) {
     // (times the multiplier, in float: a value past 1e30 cd would overflow the lighting to inf)
     if (!(c * multiplier <= 1e30))
       throw SceneError(where + ": line " + std::to_string(li) + ": a candela value times the multiplier is " +
-                       shortest(c * multiplier) + ", above 1e30 cd");
+                       show_number(c * multiplier) + ", above 1e30 cd");
     p.candela.push_back(float(c * multiplier));
   }
   if (nums.next != nums.values.size())
