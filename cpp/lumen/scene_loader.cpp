@@ -84,8 +84,6 @@ Scene load_gltf(const std::string& path) {
   }
 }
 
-std::string json_number(double x) { return nlohmann::json(x).dump(); }
-
 struct Loader {
   const std::string& source;
   fs::path base_dir;
@@ -179,14 +177,16 @@ struct Loader {
       uvec3 tri;
       for (int k = 0; k < 3; ++k) {
         double x = t.values[3 * i + k];
-        if (x < 0.0 || std::floor(x) != x || x >= double(v.rows))
-          throw SceneError(source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) +
-                           "]: vertex index " + json_number(x) + " out of range (mesh has " +
+        const std::string at = source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) + "]: ";
+        if (std::floor(x) != x) throw SceneError(at + "a vertex index must be an integer, got " + show_number(x));
+        if (x < 0.0 || x >= double(v.rows))
+          throw SceneError(at + "vertex index " + show_number(x) + " out of range (mesh has " +
                            std::to_string(v.rows) + " vertices)");
         tri[k] = uint32_t(x);
       }
       m.triangles.push_back(tri);
     }
+    if (m.triangles.empty()) idx.fail("the mesh has no triangles");
     if (auto nf = f.find("normals")) {
       NumericArray n = matrix(*nf, 3);
       for (size_t i = 0; i < n.rows; ++i) {
