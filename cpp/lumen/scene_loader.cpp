@@ -1,5 +1,6 @@
 #include "scene_loader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -276,6 +277,11 @@ struct Loader {
       mesh = std::make_shared<Mesh>(type == "box" ? make_box() : make_rectangle());
     }
     if (type == "mesh" && !f.has("file")) mesh->closed = encloses_volume(*mesh);  // (file_mesh's are set once)
+    if (type == "mesh" && std::none_of(mesh->triangles.begin(), mesh->triangles.end(), [&](const uvec3& t) {
+          const dvec3 a(mesh->positions[t.x]), b(mesh->positions[t.y]), c(mesh->positions[t.z]);
+          return glm::length(glm::cross(b - a, c - a)) > 0.0;
+        }))
+      scene.warnings.push_back(source + ": " + f.path() + ": every triangle has zero area: nothing of the mesh can be seen");
     const Material& material = scene.materials[size_t(o.material)];
     if (mesh && material.needs_tangent && !material.tangent_world && mesh->tangents.empty()) {
       if (mesh->uvs.empty())

@@ -845,3 +845,17 @@ def test_a_repeated_material_name_is_an_error(tmp_path):
     scene.write_text(doc)
     with pytest.raises(ValueError, match=r"materials\.white: the key appears twice"):
         lumen_cpp.load_scene(scene)
+
+
+def test_a_mesh_of_only_degenerate_triangles_warns():
+    d = base()
+    d["objects"].append({"type": "mesh", "material": "white", "vertices": [[0, 0, 0], [1, 0, 0], [2, 0, 0]],
+                         "indices": [[0, 1, 2], [0, 0, 1]]})
+    with pytest.warns(UserWarning, match=r"objects\[2\]: every triangle has zero area"):
+        lumen_cpp.load_scene(d)
+    d["objects"][2]["indices"].append([0, 1, 1])
+    d["objects"][2]["vertices"].append([0, 1, 0])
+    d["objects"][2]["indices"].append([0, 1, 3])  # one that is seen: no warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        lumen_cpp.load_scene(d)
