@@ -26,8 +26,6 @@ std::string show_text(const std::string& text) {
   return text.size() <= 80 ? text : text.substr(0, 80) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
-static std::string show(double x) { return show_number(x); }
-
 void JsonField::fail(const std::string& problem) const {
   throw SceneError(*source_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " + problem);
 }
@@ -72,29 +70,29 @@ double JsonField::number() const {
   if (!j_->is_number() || j_->is_boolean())
     fail(std::string("must be a number, got ") + type_name(*j_));
   double x = j_->get<double>();
-  if (!std::isfinite(x)) fail("must be a finite number, got " + show(x));
+  if (!std::isfinite(x)) fail("must be a finite number, got " + show_number(x));
   // Magnitudes beyond float range become Inf in the renderer: refuse them here.
-  if (std::fabs(x) > 1e30) fail("magnitude " + show(x) + " is out of range (|x| ≤ 1e30)");
+  if (std::fabs(x) > 1e30) fail("magnitude " + show_number(x) + " is out of range (|x| ≤ 1e30)");
   return x;
 }
 
 double JsonField::number_in(double lo, double hi) const {
   double x = number();
-  if (x < lo || x > hi) fail("must be in [" + show(lo) + ", " + show(hi) + "], got " + show(x));
+  if (x < lo || x > hi) fail("must be in [" + show_number(lo) + ", " + show_number(hi) + "], got " + show_number(x));
   return x;
 }
 
 double JsonField::positive() const {
   double x = number();
-  if (!(x > 0.0)) fail("must be > 0, got " + show(x));
+  if (!(x > 0.0)) fail("must be > 0, got " + show_number(x));
   return x;
 }
 
 long long JsonField::integer(long long lo, long long hi) const {
   double x = number();
-  if (std::floor(x) != x) fail("must be an integer, got " + show(x));
+  if (std::floor(x) != x) fail("must be an integer, got " + show_number(x));
   if (x < double(lo) || x > double(hi))
-    fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + show(x));
+    fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + show_number(x));
   return static_cast<long long>(x);
 }
 
@@ -131,19 +129,19 @@ vec3 JsonField::vec3_any() const {
   auto v = numbers(3);
   // Positions and directions: beyond 1e15 their squares leave float's range in the renderer.
   for (size_t i = 0; i < 3; ++i)
-    if (std::fabs(v[i]) > 1e15) (*this)[i].fail("magnitude " + show(v[i]) + " is out of range (|x| ≤ 1e15)");
+    if (std::fabs(v[i]) > 1e15) (*this)[i].fail("magnitude " + show_number(v[i]) + " is out of range (|x| ≤ 1e15)");
   return vec3(float(v[0]), float(v[1]), float(v[2]));
 }
 
 rgb JsonField::colour() const {
   if (j_->is_number() && !j_->is_boolean()) {
     double x = number();
-    if (x < 0.0) fail("must be ≥ 0, got " + show(x));
+    if (x < 0.0) fail("must be ≥ 0, got " + show_number(x));
     return rgb(float(x));
   }
   auto v = numbers(3);
   for (size_t i = 0; i < 3; ++i)
-    if (v[i] < 0.0) (*this)[i].fail("must be ≥ 0, got " + show(v[i]));
+    if (v[i] < 0.0) (*this)[i].fail("must be ≥ 0, got " + show_number(v[i]));
   return rgb(float(v[0]), float(v[1]), float(v[2]));
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <tuple>
 
 #include <tiny_obj_loader.h>
@@ -16,9 +17,9 @@ namespace lumen {
 
 // What tinyobjloader takes without a word: a coordinate that is not a number ("nan", "abc") read
 // as 0, a vertex of 2 coordinates, a face index that is not an integer ("2.5" read as 2) or beyond
-// 32 bits (4294967299 wrapped to 3). One pass over the file's v, vn, vt and f lines first.
-static void check_obj_numbers(const std::string& path, const std::string& where) {
-  std::ifstream in(path);
+// 32 bits (4294967299 wrapped to 3). One pass over the text's v, vn, vt and f lines first.
+static void check_obj_numbers(const std::string& text, const std::string& path, const std::string& where) {
+  std::istringstream in(text);
   std::string line;
   size_t number = 0;
   auto fail = [&](const std::string& problem) {
@@ -77,13 +78,15 @@ Mesh load_obj(const std::string& path, const std::string& where) {
     throw SceneError(where + ".file: cannot open \"" + path + "\"");
   if (!std::filesystem::is_regular_file(path, ec))
     throw SceneError(where + ".file: \"" + path + "\" is not a regular file");
-  check_obj_numbers(path, where);
+  std::ostringstream file;
+  file << std::ifstream(path).rdbuf();
+  const std::string text = file.str();  // (read once: checked, then parsed)
+  check_obj_numbers(text, path, where);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
-  config.mtl_search_path = "";  // materials come from the scene, not from .mtl files
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config)) {
+  if (!reader.ParseFromString(text, "", config)) {  // (no .mtl: materials come from the scene)
     std::string msg = reader.Error();
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
     throw SceneError(where + ".file: \"" + path + "\" does not parse as OBJ: " + msg);

@@ -414,8 +414,7 @@ Scene load_scene_file(const std::string& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec && ec != std::errc::no_such_file_or_directory) {  // (a name too long, a loop of links, ...)
-    const std::string shown = path.size() > 200 ? path.substr(0, 120) + "..." + path.substr(path.size() - 60) : path;
-    throw SceneError(shown + ": cannot open the scene file (" + ec.message() + ")");
+    throw SceneError(show_text(path) + ": cannot open the scene file (" + ec.message() + ")");
   }
   if (fs::is_directory(status)) throw SceneError(path + ": is a folder, not a scene file");
   if (fs::exists(status) && !fs::is_regular_file(status)) throw SceneError(path + ": is not a regular file");

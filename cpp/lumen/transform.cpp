@@ -28,10 +28,9 @@ mat4 parse_transform(const JsonField& field, std::vector<std::string>& warnings)
         glm::scale(mat4(1.0f), s);
   }
   float det = glm::determinant(mat3(m));
-  if (!std::isfinite(det) || std::fabs(det) < 1e-30f) {
+  if (!std::isfinite(det) || std::fabs(det) < 1e-30f)
     field.fail("the transform's 3x3 part has determinant " + show_number(det) +
                " in float: singular, or scaled too far (it must be finite and at least 1e-30 in size)");
-  }
   if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f)
     field.fail("the last row of the matrix must be [0, 0, 0, 1] (an affine transform)");
   return m;
