@@ -306,8 +306,8 @@ bool has_sphere(const Scene& scene, bool emitting) {
   return false;
 }
 
-void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
-                         std::vector<std::string>& choices) {
+double choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
+                           std::vector<std::string>& choices) {
   // Each sphere's outline ℓ [px] and contrast c.
   std::vector<double> outline(scene.objects.size(), 0.0), contrast(scene.objects.size(), 1.0);
   double weighted = 0.0;  // Σ ℓ·c^(2/3)
@@ -320,18 +320,75 @@ void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, d
     weighted += outline[i] * std::cbrt(contrast[i] * contrast[i]);
   }
   const double pixels = double(scene.render.width) * double(scene.render.height);
-  if (!(weighted > 0.0)) return;  // no sphere in view: nothing to choose
+  if (!(weighted > 0.0)) return 0.0;  // no sphere in view: nothing to choose
   const double scale = double(budget) / (0.6 * std::sqrt(std::min(weighted / pixels, 1e12)));
   scene.render.tessellation_px = float(std::clamp(scale, 0.02, 0.5));
+  double taken = 0.0;  // Σ ℓ·c²·t² of the model above
   choices.push_back(format("render.tessellation_px: %.3g px (the spheres' outlines cover %.3g of the image)",
                            scene.render.tessellation_px, std::min(1.0, weighted / pixels)));
   for (size_t i = 0; i < scene.objects.size(); ++i) {
-    if (!(contrast[i] > 1.0) || !(outline[i] > 0.0)) continue;
     Object& o = scene.objects[i];
-    o.tessellation_px = float(std::clamp(scale / std::cbrt(contrast[i] * contrast[i]), 0.01, 0.5));
-    choices.push_back(o.where + format(": tessellation_px %.3g px (an emitting sphere, %.3g times the image's "
-                                       "RMS level)", *o.tessellation_px, contrast[i]));
+    if (!(outline[i] > 0.0)) continue;
+    if (contrast[i] > 1.0) {
+      o.tessellation_px = float(std::clamp(scale / std::cbrt(contrast[i] * contrast[i]), 0.01, 0.5));
+      choices.push_back(o.where + format(": tessellation_px %.3g px (an emitting sphere, %.3g times the image's "
+                                         "RMS level)", *o.tessellation_px, contrast[i]));
+    }
+    const double px = contrast[i] > 1.0 ? *o.tessellation_px : scene.render.tessellation_px;
+    taken += outline[i] * contrast[i] * contrast[i] * px * px;
   }
+  return 0.6 * std::sqrt(std::min(taken / pixels, 1e12));
+}
+
+// Σ f(i) over [begin, end), in 16 running sums (a loop the compiler turns into SIMD; a single
+// sum would be a chain of dependent additions).
+template <class F>
+static double sum_over(size_t begin, size_t end, F f) {
+  float partial[16] = {};
+  size_t i = begin;
+  for (; i + 16 <= end; i += 16)
+    for (size_t j = 0; j < 16; ++j) partial[j] += f(i + j);
+  double sum = 0.0;
+  for (; i < end; ++i) sum += double(f(i));
+  for (float p : partial) sum += double(p);
+  return sum;
+}
+
+SecondDifferences& SecondDifferences::operator+=(const SecondDifferences& o) {
+  dx2 += o.dx2, dy2 += o.dy2, i2 += o.i2, nx += o.nx, ny += o.ny, n += o.n;
+  return *this;
+}
+
+SecondDifferences second_differences(const float* image, int width, const TileRange& r) {
+  // Row by row, in float along a row, in double across rows.
+  SecondDifferences d;
+  const size_t stride = size_t(width) * 3;  // (3 channels a pixel)
+  const size_t len = size_t(std::max(0, r.x1 - r.x0)) * 3;
+  for (int y = r.y0; y < r.y1; ++y) {
+    const float* row = image + size_t(y) * stride + size_t(r.x0) * 3;
+    d.i2 += sum_over(0, len, [&](size_t i) { return row[i] * row[i]; });
+    d.n += double(len);
+    if (len > 6) {
+      d.dx2 += sum_over(3, len - 3, [&](size_t i) {
+        const float dx = row[i + 3] - 2.0f * row[i] + row[i - 3];
+        return dx * dx;
+      });
+      d.nx += double(len - 6);
+    }
+    if (y == r.y0 || y + 1 >= r.y1) continue;
+    d.dy2 += sum_over(0, len, [&](size_t i) {
+      const float dy = row[i + stride] - 2.0f * row[i] + row[i - stride];
+      return dy * dy;
+    });
+    d.ny += double(len);
+  }
+  return d;
+}
+
+double one_sample_error(const SecondDifferences& d) {
+  if (!(d.i2 > 0.0) || !(d.nx > 0.0 || d.ny > 0.0)) return 0.0;
+  const double d2 = (d.nx > 0.0 ? d.dx2 / d.nx : 0.0) + (d.ny > 0.0 ? d.dy2 / d.ny : 0.0);
+  return std::sqrt(d2 / 12.0 / (d.i2 / d.n));
 }
 
 // Whether all of a mesh's vertices lie in one plane (to a millionth of its size).

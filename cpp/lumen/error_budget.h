@@ -16,7 +16,9 @@
 //                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
 //                the material's exponent n (the interpolation error of a quadratic), and cheaper:
 //                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
-//   pixels       samples per pixel from the aliasing measured on an eighth of the frame's area;
+//   pixels       one sample a pixel where the one-sample frame's own second differences keep it
+//                within ε (one_sample_error); else samples per pixel from the aliasing measured
+//                on an eighth of the frame's area;
 //   spheres      tessellation_px from the share of the image along their outlines and their
 //                contrast (an emitting sphere its own);
 //   shadows      no BVH and no shadow ray when nothing can occlude: a lone sphere or plane.
@@ -31,6 +33,7 @@
 
 #include "light.h"
 #include "pixel_buffer.h"
+#include "rasterizer.h"
 #include "scene.h"
 #include "vertex_stage.h"
 
@@ -127,6 +130,25 @@ Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
 int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);
 std::string describe(const Aliasing& a, int spp);
 
+// The one-sample error of a frame rendered at one sample a pixel, from that frame alone: with
+// the second differences d_x = I(x+1) − 2·I(x) + I(x−1), and d_y alike, over the channels,
+//   e₁ ≈ √((mean d_x² + mean d_y²) / 12 / mean I²).
+// A pixel's centre errs against the pixel's mean by −I''/24 on smooth shading (not at all on a
+// linear ramp) and, where a step Δ falls between two centres at a distance u from one, by
+// Δ·(½ − u): Δ²/12 over the pair, which its two d² of Δ² count as Δ²/6; aliasing as uncorrelated
+// as noise (σ at each pixel: detail finer than a pixel) has d² = 6σ² on each axis: exact. So it
+// overestimates edges by √2 and smooth shading more, and underestimates only what the centres
+// miss together, which none of them shows (a pattern locked to the pixel grid).
+// The sums are taken tile by tile (render_frame, as each tile is shaded), over the tile's inner
+// pixels' differences.
+struct SecondDifferences {
+  double dx2 = 0.0, dy2 = 0.0, i2 = 0.0;  // Σ d_x², Σ d_y², Σ I²
+  double nx = 0.0, ny = 0.0, n = 0.0;     // their counts
+  SecondDifferences& operator+=(const SecondDifferences& o);
+};
+SecondDifferences second_differences(const float* image, int width, const TileRange& region);
+double one_sample_error(const SecondDifferences& d);
+
 // The spheres' tessellation under the budget b. A silhouette whose facets stray t pixels from the
 // true outline errs by ~0.6·t·c in the pixels along it, c the sphere's contrast against the
 // image's RMS level: 1 for a lit surface, √(mean Le²/mean L²) for an emitting sphere (lights.json's
@@ -135,9 +157,10 @@ std::string describe(const Aliasing& a, int spp);
 // fewest for the budget take t ∝ c^(-2/3):  t = b·c^(-2/3) / (0.6·√(Σ ℓ·c^(2/3) / (W·H))),
 // in [0.02, 0.5] (0.5 is the fixed rule's; emitters down to 0.01). Sets render.tessellation_px
 // (c = 1) and an emitting sphere's own; `image_mean_square`: mean L² over the frame's pixels and
-// channels, needed only with an emitting sphere in view.
-void choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
-                         std::vector<std::string>& choices);
+// channels, needed only with an emitting sphere in view. Returns the error so taken: the budget,
+// or less where the facets need be no finer than the fixed rule's.
+double choose_tessellation(Scene& scene, const FrameTransforms& t, float budget, double image_mean_square,
+                           std::vector<std::string>& choices);
 // Whether the scene has a sphere (with `emitting`, one that emits: an area light's surface).
 bool has_sphere(const Scene& scene, bool emitting = false);
 

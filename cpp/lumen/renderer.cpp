@@ -1,9 +1,10 @@
 #include "renderer.h"
 
+#include <algorithm>
 #include <array>
-
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -119,10 +120,45 @@ static bool sampled_by_budget(const Light& l, const RenderSettings& rs, bool occ
   return !(a->is_planar() && (!occluders || !l.casts_shadows || !rs.shadows));
 }
 
-// render(); with `recorded`, each worker appends the shadow rays it traces to its own list.
+// Under quality "auto", a frame may be rendered in two parts (render()): a probe of tiles spread
+// over it on a diagonal lattice, then, if the budget keeps the frame, the rest into the same
+// image; each tile's second differences are summed as it is shaded.
+struct FramePart {
+  bool rest = false;  // false: the probe's tiles; true: the others
+  Image image;        // (the rest: the probe's, to complete)
+  // Per tile, its second differences (error_budget.h), summed over the probe's and over all.
+  std::vector<SecondDifferences> tile_sums;
+  // Per light, its contribution squared, summed over the probe's pixels and channels.
+  std::vector<double> light_sums;
+  SecondDifferences probe_sums() const {
+    SecondDifferences d;
+    for (size_t t = 0; t < tile_sums.size(); ++t)
+      if (in_probe(t)) d += tile_sums[t];
+    return d;
+  }
+  SecondDifferences frame_sums() const {
+    SecondDifferences d;
+    for (const SecondDifferences& t : tile_sums) d += t;
+    return d;
+  }
+  // The probe takes one tile in min(8, tiles / 4): all of a frame of up to 7 tiles.
+  int tiles_x = 1;
+  bool in_probe(size_t tile) const {
+    const size_t stride = std::clamp<size_t>(tile_sums.size() / 4, 1, 8);
+    return (tile % size_t(tiles_x) + 3 * (tile / size_t(tiles_x))) % stride == 0;
+  }
+  size_t probed() const {
+    size_t k = 0;
+    for (size_t t = 0; t < tile_sums.size(); ++t) k += in_probe(t) ? 1 : 0;
+    return k;
+  }
+};
+
+// render(); with `recorded`, each worker appends the shadow rays it traces to its own list; with
+// `part`, only that part's tiles.
 static Image render_frame(const Scene& scene, RenderStats* stats_out, const ProgressFn& progress,
                           std::vector<std::vector<ShadowRay>>* recorded, std::vector<std::string> choices,
-                          PilotPass* pilot_pass = nullptr) {
+                          PilotPass* pilot_pass = nullptr, FramePart* part = nullptr) {
   const RenderSettings& rs = scene.render;
   const bool budget = rs.automatic_quality;
   RenderStats stats;
@@ -252,10 +288,16 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   // progress between its tiles (the callback runs on the caller's thread, about every 50 ms).
   t0 = Clock::now();
   Image image;
+  if (part && part->rest) image = std::move(part->image);
   image.width = rs.width;
   image.height = rs.height;
   image.pixels.resize(size_t(rs.width) * size_t(rs.height) * 3);  // (every tile writes its pixels)
-  const size_t tiles = raster.tile_count();
+  const size_t frame_tiles = raster.tile_count();
+  if (part && !part->rest) part->tile_sums.assign(frame_tiles, {}), part->tiles_x = raster.tiles_x();
+  std::vector<size_t> tile_list;  // the tiles to render (all but a part's)
+  for (size_t t = 0; t < frame_tiles; ++t)
+    if (!part || part->in_probe(t) != part->rest) tile_list.push_back(t);
+  const size_t tiles = tile_list.size(), done_before = part && part->rest ? frame_tiles - tiles : 0;
   std::atomic<size_t> done{0}, rays{0};
   std::atomic<bool> stop{false};
   std::atomic<int64_t> raster_ns{0}, shade_ns{0};
@@ -268,8 +310,9 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     scratch.shadow_ns = 0;
     scratch.recorded = recorded ? &(*recorded)[size_t(i)] : nullptr;
     scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
+    scratch.light_square_sum.clear();
   }
-  if (progress && !progress(0.0)) throw RenderCancelled();  // asked before any tile starts
+  if (progress && !progress(double(done_before) / double(frame_tiles))) throw RenderCancelled();  // before any tile
   const std::thread::id caller = std::this_thread::get_id();
   auto reported = Clock::now();
   bool cancelled = false;
@@ -287,7 +330,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     reported = now;
     bool go_on = false;
     try {
-      go_on = progress(double(done) / double(tiles));
+      go_on = progress(double(done_before + done) / double(frame_tiles));
     } catch (...) {  // (Ctrl-C from Python, or the callback's own error: the others stop too)
       stop = true;
       throw;
@@ -298,15 +341,18 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     }
   };
   if (progress) shading.poll = &poll;
+  shading.measure_lights = part && !part->rest;
   try {
-    parallel_for(tiles, workers, [&](size_t t, int index) {
+    parallel_for(tiles, workers, [&](size_t i, int index) {
       if (stop) return;
+      const size_t t = tile_list[i];
       TileVisibility& vis = cache->visibility[size_t(index)];
       ShadingScratch& scratch = *cache->scratch[size_t(index)];
       auto a = Clock::now();
       rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
       auto b = Clock::now();
       rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
+      if (part) part->tile_sums[t] = second_differences(image.pixels.data(), rs.width, raster.tile(t));
       auto c = Clock::now();
       raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
       shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
@@ -325,15 +371,18 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     pilot_variances.resize(scene.lights.size(), 0.0);
     pilot_counts.resize(scene.lights.size(), 0.0);
   }
+  if (shading.measure_lights) part->light_sums.assign(scene.lights.size(), 0.0);
   for (int i = 0; i < workers; ++i) {
     const ShadingScratch& scratch = *cache->scratch[size_t(i)];
     shadow_ns += scratch.shadow_ns;
+    for (size_t l = 0; shading.measure_lights && l < scratch.light_square_sum.size(); ++l)
+      part->light_sums[l] += scratch.light_square_sum[l];
     for (size_t l = 0; measuring && l < scratch.pilot_square_sum.size(); ++l) {
       pilot_sums[l] += scratch.pilot_square_sum[l], pilot_variances[l] += scratch.pilot_variance_sum[l];
       pilot_counts[l] += scratch.pilot_count[l];
     }
   }
-  if (progress) progress(1.0);
+  if (progress && !(part && !part->rest)) progress(1.0);
 
   stats.ms_tiles = ms_since(t0);
   if (measuring) {
@@ -423,10 +472,11 @@ static double mean_square_of(const Image& image) {
 
 // Skips the lights whose contributions are within `budget` of the image (relative RMS, in
 // quadrature), the dimmest first: each measured alone in an aliasing pass, without shadows (an
-// upper bound), ambient or emission, the fog's colour black (it still dims the light).
-static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates, double image_mean_square,
-                            float budget, std::vector<std::string>& choices) {
-  if (!(image_mean_square > 0.0)) return;
+// upper bound), ambient or emission, the fog's colour black (it still dims the light). Returns
+// the error so taken (0: none skipped).
+static double skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates, double image_mean_square,
+                              float budget, std::vector<std::string>& choices) {
+  if (!(image_mean_square > 0.0)) return 0.0;
   std::vector<std::pair<double, size_t>> share;  // (relative RMS, light)
   for (size_t l : candidates) {
     Scene alone = aliasing_pass(scene, 1);
@@ -457,6 +507,43 @@ static void skip_dim_lights(Scene& scene, const std::vector<size_t>& candidates,
   scene.lights = std::move(kept);
   for (Object& o : scene.objects)
     if (o.emitter_light >= 0) o.emitter_light = renumbered[size_t(o.emitter_light)];
+  return std::sqrt(spent);
+}
+
+// "<what, with the error>, within <budget>" or "..., over <budget>".
+static std::string versus_budget(const char* what, double error, double budget) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%s %.3g, %s %.3g", what, error, error <= budget ? "within" : "over", budget);
+  return buf;
+}
+
+// The rest of a probed frame (FramePart), its stats added to the probe's in `stats`.
+static Image complete_frame(const Scene& scene, FramePart& probe, RenderStats& stats, const ProgressFn& progress,
+                            const std::vector<std::string>& choices) {
+  if (probe.probed() == probe.tile_sums.size()) return std::move(probe.image);
+  probe.rest = true;
+  RenderStats rest;
+  Image image = render_frame(scene, &rest, progress, nullptr, choices, nullptr, &probe);
+  for (auto ms : {&RenderStats::ms_total, &RenderStats::ms_vertex, &RenderStats::ms_setup, &RenderStats::ms_bvh,
+                  &RenderStats::ms_tiles, &RenderStats::thread_ms_raster, &RenderStats::thread_ms_shade,
+                  &RenderStats::thread_ms_shadow_rays})
+    rest.*ms += stats.*ms;
+  rest.shadow_rays += stats.shadow_rays;
+  rest.bvh_built |= stats.bvh_built, rest.geometry_built |= stats.geometry_built, rest.setup_built |= stats.setup_built;
+  stats = std::move(rest);
+  return image;
+}
+
+// render()'s report under the budget: its time from `t_start`, of which the kept frame's
+// (frame.ms_total) and the budget's (the rest).
+static Image finish(Image image, RenderStats& frame, RenderStats* stats, Clock::time_point t_start) {
+  if (stats) {
+    const double frame_ms = frame.ms_total;
+    *stats = std::move(frame);
+    stats->ms_total = ms_since(t_start);
+    stats->ms_budget = stats->ms_total - frame_ms;
+  }
+  return image;
 }
 
 // Each render() call runs its own vertex stage and set-up (RenderCache::GeometrySource).
@@ -493,21 +580,86 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
                                (sampled_lights ? 0.55f * 0.55f : 0.0f) + (skippable.empty() ? 0.0f : 0.3f * 0.3f));
   const float share = rest / norm;
   const FrameTransforms transforms = frame_transforms(scene);  // (the copies' camera and size are the scene's)
+  double spheres_error = 0.0;  // what the facets take of their share
   if (spheres) {
     // An emitting sphere's contrast needs the image's level: from a first aliasing pass.
     double mean_square = 0.0;
     if (has_sphere(chosen, true))
       mean_square = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
-    choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
+    spheres_error = choose_tessellation(chosen, transforms, 0.45f * share, mean_square, choices);
   }
+  float pixels = 0.55f * share;
+  const float lights = sampled_lights ? 0.55f * share : 0.0f;
+  // Progress never goes back (the tiles of a probe that is not kept are not taken back).
+  double reported = 0.0;
+  ProgressFn monotone;
+  if (progress) monotone = [&](double f) { return progress(reported = std::max(reported, f)); };
+  double image_mean_square = 0.0;
+  RenderStats frame_stats;  // the kept frame's, its parts' summed
+  Image frame;              // a whole frame at one sample a pixel, once rendered
+  std::string over_budget;  // why it was not kept
+
+  // Without lights that the budget samples, the frame first, at one sample a pixel: a probe of
+  // an eighth of its tiles, whose second differences estimate the frame's error from its own
+  // pixels (error_budget.h's one_sample_error); the rest of it unless that is over the pixels'
+  // share by more than a few tiles can be wrong (1 + 4/√k for k tiles: scenes/cornell.json at 128²
+  // read 0.17 on its 4 darkest tiles, 0.077 on all 16), and the frame kept if the whole frame's
+  // estimate is within the share. The pixels take what the facets and the skipped
+  // lights leave of their shares. The probe measures each light too: one whose part of the probe
+  // alone, spread over the frame, is above the skipped lights' share is not measured by a pass.
+  // Else, and with sampled lights, the measuring passes below.
+  FramePart probe;
+  bool probed = false;
+  if (!sampled_lights) {
+    Scene one = chosen;
+    one.render.spp = 1;
+    one.render.target_error = lights;  // (as the frame below takes it)
+    auto render_probe = [&] {
+      probe = FramePart{};
+      probe.image = render_frame(one, &frame_stats, monotone, nullptr, choices, nullptr, &probe);
+      const SecondDifferences d = probe.probe_sums();
+      image_mean_square = d.n > 0.0 ? d.i2 / d.n : 0.0;
+    };
+    render_probe();
+    probed = true;
+    double dim = 0.0;
+    std::vector<size_t> dim_candidates;
+    const double frame_channels = 3.0 * double(one.render.width) * double(one.render.height);
+    for (size_t l : skippable)
+      if (!(probe.light_sums[l] / frame_channels > double(0.3f * share) * (0.3f * share) * image_mean_square))
+        dim_candidates.push_back(l);
+    if (!dim_candidates.empty()) {  // (against the image's level over the whole frame, not the probe's tiles)
+      const double level = mean_square_of(render_frame(aliasing_pass(chosen, 1), nullptr, {}, nullptr, {}));
+      dim = skip_dim_lights(chosen, dim_candidates, level, 0.3f * share, choices);
+      if (chosen.lights.size() != one.lights.size()) {
+        one.lights = chosen.lights, one.objects = chosen.objects;  // (renumbered emitters)
+        render_probe();
+      }
+    }
+    pixels = float(std::sqrt(std::max(0.0, double(rest) * rest - spheres_error * spheres_error - dim * dim)));
+    const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, image_mean_square);
+    auto at_one = [&](double e) { return std::max({e, emitters.spheres, emitters.polygons}); };
+    const double probe_error = at_one(one_sample_error(probe.probe_sums()));
+    over_budget = versus_budget("the one-sample probe's second differences put its error at", probe_error, pixels);
+    // (a frame of up to 16 tiles is completed in any case: its own estimate is the surer, below)
+    if (probe.tile_sums.size() <= 16 || probe_error <= (1.0 + 4.0 / std::sqrt(double(probe.probed()))) * pixels) {
+      frame = complete_frame(one, probe, frame_stats, monotone, choices);
+      const double error = at_one(one_sample_error(probe.frame_sums()));
+      over_budget = versus_budget("the one-sample frame's second differences put its error at", error, pixels);
+      if (error <= pixels) {
+        frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()),
+                                   "render.spp: 1 (" + over_budget + ")");
+        return finish(std::move(frame), frame_stats, stats, t_start);
+      }
+    }
+  }
+
   // The aliasing that a quarter-resolution frame shows at 1, 4 and 16 samples; at half the
   // resolution, on 4 times the pixels, where the quarter has fewer than 32² pixels and the
   // difference of the first two rests on a handful of them (its relative standard error over
   // 1/√8: 8 pixels' worth or fewer). A small sphere's outline in a 64 x 48 frame read 0.37, and
   // its e₄ a quarter of the truth; cornell_area.json's 0.41 at 128² is its light's outline, which
   // emitter_outline_error has in closed form: its estimates were right without.
-  const float pixels = 0.55f * share, lights = sampled_lights ? 0.55f * share : 0.0f;
-  double image_mean_square = 0.0;
   Aliasing aliasing;
   {
     constexpr double kMostUncertain = 0.35;
@@ -528,7 +680,21 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
   }
-  if (!skippable.empty()) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
+  // The whole one-sample frame has its own estimate, √2 over on edges and exact on detail as
+  // uncorrelated as noise, which passes of a few hundred pixels can read low (the Stanford bunny
+  // at 128², 0.24 against 0.34): e₁ is at least that over √2, e₄ at least a quarter of it. (Not
+  // a probe's: its few tiles, the busiest or the darkest, read 0.5 to 4 times the frame's.)
+  if (!frame.pixels.empty()) {
+    const double least = one_sample_error(probe.frame_sums()) / std::sqrt(2.0);
+    if (least > aliasing.e1) {
+      aliasing.e1 = least;
+      if (aliasing.e4 > 0.0) aliasing.e4 = std::max(aliasing.e4, 0.25 * least);
+      char note[80];
+      std::snprintf(note, sizeof note, " (one sample's error taken as %.3g: that over √2)", least);
+      over_budget += note;
+    }
+  }
+  if (!skippable.empty() && !probed) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
   // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
   // resolution): V/level for the worst light, the squared relative error of one point a pixel.
   PilotPass pilot;
@@ -564,14 +730,17 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     chosen.render.target_error = lights;  // the area lights' share (shading.cpp)
   }
   chosen.render.spp = spp;
-  choices.push_back("render.spp: " + describe(aliasing, spp));
-  const double ms_budget = ms_since(t_start);
-  Image image = render_frame(chosen, stats, progress, nullptr, std::move(choices), sampled_lights ? &pilot : nullptr);
-  if (stats) {
-    stats->ms_budget = ms_budget;
-    stats->ms_total += ms_budget;
+  const std::string spp_choice = "render.spp: " + describe(aliasing, spp) + (over_budget.empty() ? "" : "; " + over_budget);
+  if (probed && spp == 1) {  // the passes keep the one-sample frame (completed, if only probed)
+    if (frame.pixels.empty()) frame = complete_frame(chosen, probe, frame_stats, monotone, choices);
+    frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()), spp_choice);
+    return finish(std::move(frame), frame_stats, stats, t_start);
   }
-  return image;
+  choices.push_back(spp_choice);
+  RenderStats final_stats;
+  Image image = render_frame(chosen, &final_stats, monotone, nullptr, std::move(choices),
+                             sampled_lights ? &pilot : nullptr);
+  return finish(std::move(image), final_stats, stats, t_start);
 }
 
 ShadowRayRate replay_shadow_rays(const Scene& scene, int repeats) {

@@ -386,8 +386,36 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       }
   }
 
+  // FrameShading::measure_lights: what each light adds to the samples' radiance (before fog,
+  // which can only dim it), squared and summed: the radiance kept before the light, compared after.
+  auto for_each_radiance = [&](auto&& fn) {  // fn(k, channel k's radiance), every sample's
+    size_t k = 0;
+    for (size_t i = 0; i < max_samples; ++i)
+      for (int c = 0; c < 3; ++c) fn(k++, sc.radiance[i][c]);
+    for (SampleBatch& b : sc.batches)
+      for (float* radiance : {b.rad_r.data(), b.rad_g.data(), b.rad_b.data()})
+        for (size_t i = 0; i < b.size(); ++i) fn(k++, radiance[i]);
+  };
+  auto keep_radiance = [&] {
+    sc.radiance_before.resize(3 * (max_samples + sc.batches[0].size() + sc.batches[1].size() + sc.batches[2].size()));
+    for_each_radiance([&](size_t k, float v) { sc.radiance_before[k] = v; });
+  };
+  auto measure_light = [&](size_t l) {
+    double sum = 0.0;
+    for_each_radiance([&](size_t k, float v) {
+      const double d = double(v) - double(sc.radiance_before[k]);
+      sum += d * d;
+    });
+    sc.light_square_sum.resize(f.lights.size(), 0.0);
+    sc.light_square_sum[l] += sum;
+  };
+
   size_t rays_traced = 0;
   for (size_t l = 0; l < f.lights.size(); ++l) {
+    if (f.measure_lights) {
+      if (l > 0) measure_light(l - 1);
+      keep_radiance();
+    }
     const ViewLight& light = f.lights[l];
     const bool shadowed = f.tracer && light.casts_shadows;
     const bool exact = uses_exact(f, l);
@@ -498,6 +526,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     rays_traced += trace_batch(f, sc);
     for (const GouraudShare& g : sc.gouraud) sc.radiance[g.sample] += g.lighting * (g.visible / g.total);
   }
+
+  if (f.measure_lights && !f.lights.empty()) measure_light(f.lights.size() - 1);
 
   for (const SampleBatch& b : sc.batches)
     for (size_t i = 0; i < b.size(); ++i) sc.radiance[b.sample[i]] = rgb(b.rad_r[i], b.rad_g[i], b.rad_b[i]);

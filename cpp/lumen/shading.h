@@ -50,6 +50,10 @@ struct FrameShading {
   std::vector<std::optional<ViewLight>> pilot_light;
   std::vector<double> pilot_mean_square;
   bool pilot_pass = false;  // only the pilots, to measure pilot_mean_square (nothing else is lit)
+  // Under quality "auto", the probe of a one-sample frame (renderer.cpp): each light's
+  // contribution, squared and summed over the tile's samples and channels, into
+  // ShadingScratch::light_square_sum.
+  bool measure_lights = false;
   // Called between a tile's samples and batches (at least every few ms of shading): it reports
   // progress on the caller's thread and throws to stop the render (renderer.cpp). May be null.
   const std::function<void()>* poll = nullptr;
@@ -119,6 +123,8 @@ struct ShadingScratch {
   std::vector<PilotSample> pilots;
   std::vector<uint32_t> pilot_order;
   std::vector<double> pilot_square_sum, pilot_variance_sum, pilot_count;  // per light, over a pilot pass's tiles
+  std::vector<double> light_square_sum;  // per light, over the tiles (FrameShading::measure_lights)
+  std::vector<float> radiance_before;    // (the samples' radiance before a light, to measure it)
   std::vector<ShadowRay> rays;
   ShadowRayBatch batch_rays;  // a batch's shadow rays
   std::vector<uint32_t> ray_owner;

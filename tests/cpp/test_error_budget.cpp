@@ -2,7 +2,10 @@
 // equations, the adaptive sample count, and when a scene needs no shadow rays.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "lumen/error_budget.h"
 #include "lumen/sample_pattern.h"
@@ -228,4 +231,57 @@ TEST(ErrorBudget, TwoSamplesAPixelAreNeverChosen) {
     a.e1 = 0.001 + 0.002 * k, a.beta = 0.5 + 0.0025 * k;
     for (float budget : {0.1f, 0.03f, 0.01f}) EXPECT_NE(fewest_samples(a, budget), 2) << a.e1 << " " << budget;
   }
+}
+
+namespace {
+
+// A width x height image of 3 channels filled from value(x, y) (the same in every channel).
+template <class F>
+PixelBuffer image_of(int width, int height, F value) {
+  PixelBuffer image(size_t(width) * size_t(height) * 3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) image[(size_t(y) * width + x) * 3 + c] = float(value(x, y));
+  return image;
+}
+
+// The frame's estimate, summed tile by tile over 32-px tiles as render_frame does.
+double estimate(const PixelBuffer& image, int width, int height) {
+  SecondDifferences d;
+  for (int y = 0; y < height; y += 32)
+    for (int x = 0; x < width; x += 32)
+      d += second_differences(image.data(), width, {x, y, std::min(width, x + 32), std::min(height, y + 32)});
+  return one_sample_error(d);
+}
+
+}  // namespace
+
+// Detail finer than a pixel, as uncorrelated as noise: each pixel's centre errs by ±σ against
+// the pixel's mean m, a relative error of σ/√(m² + σ²) (0.2425 for m = 1, σ = 0.25), which the
+// second differences give exactly (6σ² each).
+TEST(ErrorBudget, TheOneSampleFrameEstimatesNoiseLikeAliasingExactly) {
+  std::mt19937 rng(7);
+  const PixelBuffer noisy = image_of(256, 256, [&](int, int) { return 1.0 + (rng() % 2 ? -0.25 : 0.25); });
+  EXPECT_NEAR(estimate(noisy, 256, 256), 0.25 / std::sqrt(1.0 + 0.0625), 0.005);
+}
+
+// Steps between the centres: a pixel's centre errs by Δ·(½ − u) against its box-filtered value,
+// u the step's distance from it; the estimate is √2 times that (a nearly vertical edge in each
+// 32-px tile, sweeping u over [0, 1) four times down the frame), and 0 on a ramp.
+TEST(ErrorBudget, TheOneSampleFrameOverestimatesStepsByRootTwoAndNotARamp) {
+  const int w = 256, h = 256;
+  auto step = [](int y) { return 10.0 + (y + 0.5) / 64.0; };  // from 0.2 to 1 at x = step(y) in a tile
+  const PixelBuffer centres = image_of(w, h, [&](int x, int y) { return (x % 32) + 0.5 < step(y) ? 0.2 : 1.0; });
+  const PixelBuffer truth = image_of(w, h, [&](int x, int y) {
+    const double covered = std::clamp(double(x % 32 + 1) - step(y), 0.0, 1.0);  // the pixel's share past it
+    return 0.2 + 0.8 * covered;
+  });
+  double diff = 0.0, sum = 0.0;
+  for (size_t i = 0; i < truth.size(); ++i)
+    diff += (centres[i] - truth[i]) * (centres[i] - truth[i]), sum += double(truth[i]) * truth[i];
+  const double e1 = std::sqrt(diff / sum);
+  EXPECT_GT(e1, 0.01);
+  EXPECT_NEAR(estimate(centres, w, h) / e1, std::sqrt(2.0), 0.05);
+  const PixelBuffer ramp = image_of(w, h, [](int x, int y) { return 0.1 + 0.003 * x + 0.002 * y; });
+  EXPECT_LT(estimate(ramp, w, h), 1e-5);
 }

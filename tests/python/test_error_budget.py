@@ -260,3 +260,30 @@ def test_a_plane_under_a_polygonal_light_takes_the_closed_form():
     assert report["shadow_rays"] == 0
     assert any(c.startswith("shadows: no BVH") for c in report["choices"])
     assert relative_rmse(img, exact) < 1e-6
+
+
+def test_one_sample_a_pixel_is_chosen_from_the_frame_itself():
+    """Without sampled lights, the frame comes first at one sample a pixel (a probe of its tiles,
+    then the rest), its error estimated from its own second differences: scenes/cornell.json at
+    128², whose one-sample error is 0.029, keeps that frame at 0.1 (the same image as a plain
+    one-sample render); at 0.01 it is over the budget and the passes choose. Progress never goes
+    back."""
+    doc = scene_doc("cornell.json")
+    scene = lumen_cpp.load_scene(doc, base_dir=SCENES)
+    size = {"width": 128, "height": 128}
+    ref = lumen_cpp.render(scene, spp=256, seed=0, **size)
+    for target in (0.1, 0.01):
+        fractions = []
+        img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, target), base_dir=SCENES), report=True,
+                                       seed=1, progress=lambda f: fractions.append(f) or True, **size)
+        line = next(c for c in report["choices"] if c.startswith("render.spp: "))
+        assert relative_rmse(img, ref) <= target, line
+        assert fractions == sorted(fractions) and fractions[-1] == 1.0
+        if target == 0.1:
+            assert line.startswith("render.spp: 1 (the one-sample frame's second differences put its error at "), line
+            assert line.endswith(", within 0.1)"), line
+            assert np.array_equal(img, lumen_cpp.render(scene, spp=1, seed=1, **size))
+            assert report["ms_budget"] < 0.5 * report["ms_total"]
+        else:
+            assert chosen(report, "render.spp") > 4 and "second differences put its error at" in line, line
+            assert ", over 0.01" in line, line

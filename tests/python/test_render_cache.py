@@ -75,9 +75,10 @@ def test_analytic_spheres_tessellated_for_another_size_rebuild_the_bvh():
 def test_the_error_budgets_passes_share_the_frames_bvh():
     # The measuring passes (a quarter of the resolution) tessellate the spheres as the frame does:
     # the frame finds the BVH built (by the passes, or the frame before) and the view-space
-    # geometry too (the same aspect), and makes only its own set-up.
+    # geometry too (the same aspect), and makes only its own set-up. (A budget that one sample a
+    # pixel misses: the passes choose the samples.)
     sc = {"camera": {"eye": [0, 1, 4], "target": [0, 0, 0]}, "image": {"width": 160, "height": 128},
-          "render": {"quality": "auto", "target_error": 0.05},
+          "render": {"quality": "auto", "target_error": 0.005},
           "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},
           "objects": [{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "m"},
                       {"type": "rectangle", "material": "m", "transform": {"rotate_deg": [-90, 0, 0], "scale": 3}}],
@@ -87,6 +88,7 @@ def test_the_error_budgets_passes_share_the_frames_bvh():
         img, r = lumen_cpp.render(loaded, report=True)
         assert not r["bvh_built"] and not r["geometry_built"] and r["setup_built"] and r["shadow_rays"] > 0
         assert any(c.startswith("render.tessellation_px") for c in r["choices"])
+        assert any(c.startswith("render.spp: ") and not c.startswith("render.spp: 1 ") for c in r["choices"])
 
 def test_one_scene_rendered_from_four_threads_at_once():
     sc = lumen_cpp.load_scene(scene(spp=2))
