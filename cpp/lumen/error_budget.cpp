@@ -340,55 +340,67 @@ double choose_tessellation(Scene& scene, const FrameTransforms& t, float budget,
   return 0.6 * std::sqrt(std::min(taken / pixels, 1e12));
 }
 
-// Σ f(i) over [begin, end), in 16 running sums (a loop the compiler turns into SIMD; a single
+// Adds f(i) over [begin, end) into 16 running sums (a loop the compiler turns into SIMD; a single
 // sum would be a chain of dependent additions).
 template <class F>
-static double sum_over(size_t begin, size_t end, F f) {
-  float partial[16] = {};
+static void accumulate(float (&partial)[16], size_t begin, size_t end, F f) {
   size_t i = begin;
   for (; i + 16 <= end; i += 16)
     for (size_t j = 0; j < 16; ++j) partial[j] += f(i + j);
+  for (; i < end; ++i) partial[i % 16] += f(i);
+}
+
+static double total(const float (&partial)[16]) {
   double sum = 0.0;
-  for (; i < end; ++i) sum += double(f(i));
   for (float p : partial) sum += double(p);
   return sum;
 }
 
 SecondDifferences& SecondDifferences::operator+=(const SecondDifferences& o) {
-  dx2 += o.dx2, dy2 += o.dy2, i2 += o.i2, nx += o.nx, ny += o.ny, n += o.n;
+  dd_x += o.dd_x, dd_y += o.dd_y, i2 += o.i2, do_x += o.do_x, do_y += o.do_y, lap += o.lap;
+  n_dx += o.n_dx, n_dy += o.n_dy, n_ox += o.n_ox, n_oy += o.n_oy, n_lap += o.n_lap, n += o.n;
   return *this;
 }
 
 SecondDifferences second_differences(const float* image, int width, const TileRange& r) {
-  // Row by row, in float along a row, in double across rows.
-  SecondDifferences d;
-  const size_t stride = size_t(width) * 3;  // (3 channels a pixel)
-  const size_t len = size_t(std::max(0, r.x1 - r.x0)) * 3;
+  // In float over the region (a tile: a few thousand terms a sum), in double at the end.
+  float dd_x[16] = {}, dd_y[16] = {}, do_x[16] = {}, do_y[16] = {}, lap[16] = {}, i2[16] = {};
+  const size_t step = size_t(width) * 3;  // a row; a pixel is 3 channels
+  const size_t len = size_t(std::max(0, r.x1 - r.x0)) * 3, rows = size_t(std::max(0, r.y1 - r.y0));
   for (int y = r.y0; y < r.y1; ++y) {
-    const float* row = image + size_t(y) * stride + size_t(r.x0) * 3;
-    d.i2 += sum_over(0, len, [&](size_t i) { return row[i] * row[i]; });
-    d.n += double(len);
-    if (len > 6) {
-      d.dx2 += sum_over(3, len - 3, [&](size_t i) {
-        const float dx = row[i + 3] - 2.0f * row[i] + row[i - 3];
-        return dx * dx;
-      });
-      d.nx += double(len - 6);
-    }
+    const float* row = image + size_t(y) * step + size_t(r.x0) * 3;
+    // the second difference at i along a stride s (3 along x, `step` along y)
+    auto d = [&](size_t i, size_t s) { return row[i + s] - 2.0f * row[i] + row[i - s]; };
+    accumulate(i2, 0, len, [&](size_t i) { return row[i] * row[i]; });
+    if (len > 6)
+      accumulate(dd_x, 3, len - 3, [&](size_t i) { return d(i, 3) * d(i, 3); });
+    if (len > 9)
+      accumulate(do_x, 3, len - 6, [&](size_t i) { return std::max(0.0f, -d(i, 3) * d(i + 3, 3)); });
     if (y == r.y0 || y + 1 >= r.y1) continue;
-    d.dy2 += sum_over(0, len, [&](size_t i) {
-      const float dy = row[i + stride] - 2.0f * row[i] + row[i - stride];
-      return dy * dy;
-    });
-    d.ny += double(len);
+    accumulate(dd_y, 0, len, [&](size_t i) { return d(i, step) * d(i, step); });
+    if (len > 6)
+      accumulate(lap, 3, len - 3, [&](size_t i) { return (d(i, 3) + d(i, step)) * (d(i, 3) + d(i, step)); });
+    if (y + 2 < r.y1)
+      accumulate(do_y, 0, len, [&](size_t i) { return std::max(0.0f, -d(i, step) * d(i + step, step)); });
   }
-  return d;
+  SecondDifferences s;
+  s.dd_x = total(dd_x), s.dd_y = total(dd_y), s.do_x = total(do_x), s.do_y = total(do_y), s.lap = total(lap);
+  s.i2 = total(i2);
+  s.n = double(rows * len);
+  s.n_dx = len > 6 ? double(rows * (len - 6)) : 0.0, s.n_ox = len > 9 ? double(rows * (len - 9)) : 0.0;
+  s.n_dy = rows > 2 ? double((rows - 2) * len) : 0.0, s.n_oy = rows > 3 ? double((rows - 3) * len) : 0.0;
+  s.n_lap = rows > 2 && len > 6 ? double((rows - 2) * (len - 6)) : 0.0;
+  return s;
 }
 
-double one_sample_error(const SecondDifferences& d) {
-  if (!(d.i2 > 0.0) || !(d.nx > 0.0 || d.ny > 0.0)) return 0.0;
-  const double d2 = (d.nx > 0.0 ? d.dx2 / d.nx : 0.0) + (d.ny > 0.0 ? d.dy2 / d.ny : 0.0);
-  return std::sqrt(d2 / 12.0 / (d.i2 / d.n));
+double one_sample_error(const SecondDifferences& s, bool finer_than_pixels) {
+  if (!(s.i2 > 0.0)) return 0.0;
+  auto mean = [](double sum, double count) { return count > 0.0 ? sum / count : 0.0; };
+  const double level = s.i2 / s.n;
+  const double e_d = std::sqrt((mean(s.dd_x, s.n_dx) + mean(s.dd_y, s.n_dy)) / 12.0 / level);
+  const double e_o =
+      std::sqrt(((mean(s.do_x, s.n_ox) + mean(s.do_y, s.n_oy)) / 12.0 + mean(s.lap, s.n_lap) / 576.0) / level);
+  return finer_than_pixels ? e_d : std::min(e_d, 1.25 * e_o);
 }
 
 // Whether all of a mesh's vertices lie in one plane (to a millionth of its size).

@@ -130,24 +130,35 @@ Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
 int fewest_samples(const Aliasing& a, float budget, double noise = 0.0);
 std::string describe(const Aliasing& a, int spp);
 
-// The one-sample error of a frame rendered at one sample a pixel, from that frame alone: with
-// the second differences d_x = I(x+1) − 2·I(x) + I(x−1), and d_y alike, over the channels,
-//   e₁ ≈ √((mean d_x² + mean d_y²) / 12 / mean I²).
+// The one-sample error of a frame rendered at one sample a pixel, from that frame alone, by its
+// second differences d(x) = I(x+1) − 2·I(x) + I(x−1) along x and along y, over the channels.
 // A pixel's centre errs against the pixel's mean by −I''/24 on smooth shading (not at all on a
-// linear ramp) and, where a step Δ falls between two centres at a distance u from one, by
-// Δ·(½ − u): Δ²/12 over the pair, which its two d² of Δ² count as Δ²/6; aliasing as uncorrelated
-// as noise (σ at each pixel: detail finer than a pixel) has d² = 6σ² on each axis: exact. So it
-// overestimates edges by √2 and smooth shading more, and underestimates only what the centres
-// miss together, which none of them shows (a pattern locked to the pixel grid).
+// linear ramp); where a step Δ falls between two centres, at u from one, by Δ·(½ − u): Δ²/12
+// over the pair on average; on detail finer than a pixel and as uncorrelated as noise, by its σ.
+// Two estimates, with d' the next pixel's d and ⌊ ⌋ the positive part:
+//   e_d = √((mean d_x² + mean d_y²) / 12 / mean I²)    a step's two d² of Δ² count Δ²/6 (√2 over),
+//         noise's 6σ² on each axis σ² (exact), smooth shading its curvature (over);
+//   e_o = √((mean ⌊−d_x·d_x'⌋ + mean ⌊−d_y·d_y'⌋) / 12 + mean (d_x + d_y)² / 576) / mean I²)
+//         a step's two d of opposite signs count Δ² once (exact), smooth shading's, of one sign,
+//         nothing, but its Laplacian its −I''/24 (exact), noise's (d and d' correlated by −⅔)
+//         4.35σ² on each axis (0.85 of it);
+// e₁ = min(e_d, 1.25·e_o): over by 1.25 at steps and on smooth shading, exact on noise; but e_d
+// alone where the frame has more visible triangles than pixels (`finer_than_pixels`: its
+// aliasing is as noise, which e_o can read low: 0.72 for the Stanford bunny at 64²). Over
+// scenes/cornell.json and materials.json and the bunny, teapot and spot of ../shared/meshes at
+// 64² to 512², 0.92 (the bunny at 64²) to 3.2 times the true error (the room at 64², its smooth
+// walls), 1.2 to 1.9 in most. What the centres miss together, none of them shows (a pattern
+// locked to the pixel grid).
 // The sums are taken tile by tile (render_frame, as each tile is shaded), over the tile's inner
 // pixels' differences.
 struct SecondDifferences {
-  double dx2 = 0.0, dy2 = 0.0, i2 = 0.0;  // Σ d_x², Σ d_y², Σ I²
-  double nx = 0.0, ny = 0.0, n = 0.0;     // their counts
+  double dd_x = 0.0, dd_y = 0.0, i2 = 0.0;  // Σ d_x², Σ d_y², Σ I²
+  double do_x = 0.0, do_y = 0.0, lap = 0.0;  // Σ ⌊−d_x·d_x'⌋, Σ ⌊−d_y·d_y'⌋, Σ (d_x + d_y)²
+  double n_dx = 0.0, n_dy = 0.0, n_ox = 0.0, n_oy = 0.0, n_lap = 0.0, n = 0.0;  // their counts
   SecondDifferences& operator+=(const SecondDifferences& o);
 };
 SecondDifferences second_differences(const float* image, int width, const TileRange& region);
-double one_sample_error(const SecondDifferences& d);
+double one_sample_error(const SecondDifferences& d, bool finer_than_pixels);
 
 // The spheres' tessellation under the budget b. A silhouette whose facets stray t pixels from the
 // true outline errs by ~0.6·t·c in the pixels along it, c the sphere's contrast against the

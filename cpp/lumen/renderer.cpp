@@ -128,7 +128,8 @@ struct FramePart {
   Image image;        // (the rest: the probe's, to complete)
   // Per tile, its second differences (error_budget.h), summed over the probe's and over all.
   std::vector<SecondDifferences> tile_sums;
-  // Per light, its contribution squared, summed over the probe's pixels and channels.
+  // Per light, its contribution squared, summed over the probe's pixels and channels (if asked).
+  bool measure_lights = false;
   std::vector<double> light_sums;
   SecondDifferences probe_sums() const {
     SecondDifferences d;
@@ -141,10 +142,11 @@ struct FramePart {
     for (const SecondDifferences& t : tile_sums) d += t;
     return d;
   }
-  // The probe takes one tile in min(8, tiles / 4): all of a frame of up to 7 tiles.
+  // The probe takes one tile in min(8, tiles / 4), and all of a frame of up to 16 tiles (its own
+  // estimate is the surer, and it is cheap).
   int tiles_x = 1;
   bool in_probe(size_t tile) const {
-    const size_t stride = std::clamp<size_t>(tile_sums.size() / 4, 1, 8);
+    const size_t stride = tile_sums.size() <= 16 ? 1 : std::min<size_t>(tile_sums.size() / 4, 8);
     return (tile % size_t(tiles_x) + 3 * (tile / size_t(tiles_x))) % stride == 0;
   }
   size_t probed() const {
@@ -341,7 +343,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     }
   };
   if (progress) shading.poll = &poll;
-  shading.measure_lights = part && !part->rest;
+  shading.measure_lights = part && !part->rest && part->measure_lights;
   try {
     parallel_for(tiles, workers, [&](size_t i, int index) {
       if (stop) return;
@@ -371,7 +373,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     pilot_variances.resize(scene.lights.size(), 0.0);
     pilot_counts.resize(scene.lights.size(), 0.0);
   }
-  if (shading.measure_lights) part->light_sums.assign(scene.lights.size(), 0.0);
+  if (part && !part->rest) part->light_sums.assign(scene.lights.size(), 0.0);
   for (int i = 0; i < workers; ++i) {
     const ShadingScratch& scratch = *cache->scratch[size_t(i)];
     shadow_ns += scratch.shadow_ns;
@@ -382,7 +384,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       pilot_counts[l] += scratch.pilot_count[l];
     }
   }
-  if (progress && !(part && !part->rest)) progress(1.0);
+  if (progress && done_before + tiles == frame_tiles) progress(1.0);  // (not after a probe with tiles to come)
 
   stats.ms_tiles = ms_since(t0);
   if (measuring) {
@@ -600,14 +602,15 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   std::string over_budget;  // why it was not kept
 
   // Without lights that the budget samples, the frame first, at one sample a pixel: a probe of
-  // an eighth of its tiles, whose second differences estimate the frame's error from its own
-  // pixels (error_budget.h's one_sample_error); the rest of it unless that is over the pixels'
-  // share by more than a few tiles can be wrong (1 + 4/√k for k tiles: scenes/cornell.json at 128²
-  // read 0.17 on its 4 darkest tiles, 0.077 on all 16), and the frame kept if the whole frame's
-  // estimate is within the share. The pixels take what the facets and the skipped
-  // lights leave of their shares. The probe measures each light too: one whose part of the probe
-  // alone, spread over the frame, is above the skipped lights' share is not measured by a pass.
-  // Else, and with sampled lights, the measuring passes below.
+  // an eighth of its tiles (all of a small frame's), whose second differences estimate the frame's
+  // error from its own pixels (error_budget.h's one_sample_error); the rest of it unless that is
+  // over the pixels' share by more than k tiles of a frame can be wrong, 1 + 8/√k (twice the
+  // standard error of a mean of tiles that vary by 4 times their mean: scenes/cornell.json's 5
+  // probed tiles at 192², away from its light's hot spot, read 0.098, its 36 tiles 0.029); and the
+  // frame kept if the whole frame's estimate is within the share. The pixels take what the facets
+  // and the skipped lights leave of their shares. The probe measures each light too: one whose
+  // part of the probe alone, spread over the frame, is above the skipped lights' share is not
+  // measured by a pass. Else, and with sampled lights, the measuring passes below.
   FramePart probe;
   bool probed = false;
   if (!sampled_lights) {
@@ -616,6 +619,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     one.render.target_error = lights;  // (as the frame below takes it)
     auto render_probe = [&] {
       probe = FramePart{};
+      probe.measure_lights = !skippable.empty();
       probe.image = render_frame(one, &frame_stats, monotone, nullptr, choices, nullptr, &probe);
       const SecondDifferences d = probe.probe_sums();
       image_mean_square = d.n > 0.0 ? d.i2 / d.n : 0.0;
@@ -637,14 +641,15 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       }
     }
     pixels = float(std::sqrt(std::max(0.0, double(rest) * rest - spheres_error * spheres_error - dim * dim)));
+    const bool finer = double(frame_stats.raster_triangles) >= double(one.render.width) * one.render.height;
     const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, image_mean_square);
     auto at_one = [&](double e) { return std::max({e, emitters.spheres, emitters.polygons}); };
-    const double probe_error = at_one(one_sample_error(probe.probe_sums()));
+    const double probe_error = at_one(one_sample_error(probe.probe_sums(), finer));
     over_budget = versus_budget("the one-sample probe's second differences put its error at", probe_error, pixels);
-    // (a frame of up to 16 tiles is completed in any case: its own estimate is the surer, below)
-    if (probe.tile_sums.size() <= 16 || probe_error <= (1.0 + 4.0 / std::sqrt(double(probe.probed()))) * pixels) {
+    const bool whole = probe.probed() == probe.tile_sums.size();
+    if (whole || probe_error <= (1.0 + 8.0 / std::sqrt(double(probe.probed()))) * pixels) {
       frame = complete_frame(one, probe, frame_stats, monotone, choices);
-      const double error = at_one(one_sample_error(probe.frame_sums()));
+      const double error = at_one(one_sample_error(probe.frame_sums(), finer));
       over_budget = versus_budget("the one-sample frame's second differences put its error at", error, pixels);
       if (error <= pixels) {
         frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()),
@@ -680,12 +685,12 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
   }
-  // The whole one-sample frame has its own estimate, √2 over on edges and exact on detail as
+  // The whole one-sample frame has its own estimate, e_d √2 over on edges and exact on detail as
   // uncorrelated as noise, which passes of a few hundred pixels can read low (the Stanford bunny
   // at 128², 0.24 against 0.34): e₁ is at least that over √2, e₄ at least a quarter of it. (Not
-  // a probe's: its few tiles, the busiest or the darkest, read 0.5 to 4 times the frame's.)
+  // a probe's: a few tiles, the busiest or the darkest, may read several times the frame's.)
   if (!frame.pixels.empty()) {
-    const double least = one_sample_error(probe.frame_sums()) / std::sqrt(2.0);
+    const double least = one_sample_error(probe.frame_sums(), true) / std::sqrt(2.0);  // (e_d's)
     if (least > aliasing.e1) {
       aliasing.e1 = least;
       if (aliasing.e4 > 0.0) aliasing.e4 = std::max(aliasing.e4, 0.25 * least);

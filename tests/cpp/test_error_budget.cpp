@@ -246,29 +246,33 @@ PixelBuffer image_of(int width, int height, F value) {
 }
 
 // The frame's estimate, summed tile by tile over 32-px tiles as render_frame does.
-double estimate(const PixelBuffer& image, int width, int height) {
+double estimate(const PixelBuffer& image, int width, int height, bool finer_than_pixels = false) {
   SecondDifferences d;
   for (int y = 0; y < height; y += 32)
     for (int x = 0; x < width; x += 32)
       d += second_differences(image.data(), width, {x, y, std::min(width, x + 32), std::min(height, y + 32)});
-  return one_sample_error(d);
+  return one_sample_error(d, finer_than_pixels);
 }
 
 }  // namespace
 
 // Detail finer than a pixel, as uncorrelated as noise: each pixel's centre errs by ±σ against
-// the pixel's mean m, a relative error of σ/√(m² + σ²) (0.2425 for m = 1, σ = 0.25), which the
-// second differences give exactly (6σ² each).
+// the pixel's mean m, a relative error of σ/√(m² + σ²) (0.2425 for m = 1, σ = 0.25), which e_d
+// gives exactly (6σ² each), e_o at 0.85 of it.
 TEST(ErrorBudget, TheOneSampleFrameEstimatesNoiseLikeAliasingExactly) {
   std::mt19937 rng(7);
   const PixelBuffer noisy = image_of(256, 256, [&](int, int) { return 1.0 + (rng() % 2 ? -0.25 : 0.25); });
   EXPECT_NEAR(estimate(noisy, 256, 256), 0.25 / std::sqrt(1.0 + 0.0625), 0.005);
+  EXPECT_NEAR(estimate(noisy, 256, 256, true), 0.25 / std::sqrt(1.0 + 0.0625), 0.005);  // (e_d alone)
 }
 
 // Steps between the centres: a pixel's centre errs by Δ·(½ − u) against its box-filtered value,
-// u the step's distance from it; the estimate is √2 times that (a nearly vertical edge in each
-// 32-px tile, sweeping u over [0, 1) four times down the frame), and 0 on a ramp.
-TEST(ErrorBudget, TheOneSampleFrameOverestimatesStepsByRootTwoAndNotARamp) {
+// u the step's distance from it (a nearly vertical edge in each 32-px tile, sweeping u over
+// [0, 1) four times down the frame); e_o's opposite-sign pairs give it exactly, the estimate 1.25
+// times that, and 1.34 with the Laplacian term's share and the edge's tilt. On a ramp the centre
+// is exact, and on a paraboloid I = a·(x² + y²) it errs by ∇²I/24 = a/6 (e_o's Laplacian term:
+// 1.25 times that again).
+TEST(ErrorBudget, TheOneSampleFrameOverestimatesStepsAndCurvatureByAQuarter) {
   const int w = 256, h = 256;
   auto step = [](int y) { return 10.0 + (y + 0.5) / 64.0; };  // from 0.2 to 1 at x = step(y) in a tile
   const PixelBuffer centres = image_of(w, h, [&](int x, int y) { return (x % 32) + 0.5 < step(y) ? 0.2 : 1.0; });
@@ -281,7 +285,15 @@ TEST(ErrorBudget, TheOneSampleFrameOverestimatesStepsByRootTwoAndNotARamp) {
     diff += (centres[i] - truth[i]) * (centres[i] - truth[i]), sum += double(truth[i]) * truth[i];
   const double e1 = std::sqrt(diff / sum);
   EXPECT_GT(e1, 0.01);
-  EXPECT_NEAR(estimate(centres, w, h) / e1, std::sqrt(2.0), 0.05);
+  EXPECT_NEAR(estimate(centres, w, h) / e1, 1.34, 0.03);
+  EXPECT_NEAR(estimate(centres, w, h, true) / e1, std::sqrt(2.0), 0.05);  // (e_d alone)
   const PixelBuffer ramp = image_of(w, h, [](int x, int y) { return 0.1 + 0.003 * x + 0.002 * y; });
   EXPECT_LT(estimate(ramp, w, h), 1e-5);
+  const double a = 1e-4;  // (centred on each tile: I from 1 to 1.05)
+  auto bowl = [&](double x, double y) { return 1.0 + a * ((x - 16.0) * (x - 16.0) + (y - 16.0) * (y - 16.0)); };
+  const PixelBuffer sampled = image_of(w, h, [&](int x, int y) { return bowl(x % 32 + 0.5, y % 32 + 0.5); });
+  double ms = 0.0;
+  for (float v : sampled) ms += double(v) * v;
+  const double bowl_e1 = (a / 6.0) / std::sqrt(ms / double(sampled.size()));  // I''/24 = 4a/24 (∇² = 4a)
+  EXPECT_NEAR(estimate(sampled, w, h) / bowl_e1, 1.25, 0.05);
 }
