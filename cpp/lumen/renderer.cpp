@@ -642,14 +642,17 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     }
     pixels = float(std::sqrt(std::max(0.0, double(rest) * rest - spheres_error * spheres_error - dim * dim)));
     const bool finer = double(frame_stats.raster_triangles) >= double(one.render.width) * one.render.height;
-    const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, image_mean_square);
-    auto at_one = [&](double e) { return std::max({e, emitters.spheres, emitters.polygons}); };
-    const double probe_error = at_one(one_sample_error(probe.probe_sums(), finer));
+    // (the emitters' outlines against the image's level: the probe's, then the whole frame's)
+    auto at_one = [&](const SecondDifferences& d) {
+      const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, d.n > 0.0 ? d.i2 / d.n : 0.0);
+      return std::max({one_sample_error(d, finer), emitters.spheres, emitters.polygons});
+    };
+    const double probe_error = at_one(probe.probe_sums());
     over_budget = versus_budget("the one-sample probe's second differences put its error at", probe_error, pixels);
     const bool whole = probe.probed() == probe.tile_sums.size();
     if (whole || probe_error <= (1.0 + 8.0 / std::sqrt(double(probe.probed()))) * pixels) {
       frame = complete_frame(one, probe, frame_stats, monotone, choices);
-      const double error = at_one(one_sample_error(probe.frame_sums(), finer));
+      const double error = at_one(probe.frame_sums());
       over_budget = versus_budget("the one-sample frame's second differences put its error at", error, pixels);
       if (error <= pixels) {
         frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()),
