@@ -613,7 +613,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   // measured by a pass. Else, and with sampled lights, the measuring passes below.
   FramePart probe;
   bool probed = false;
-  if (!sampled_lights) {
+  if (!sampled_lights && scene.render.width >= 16 && scene.render.height >= 16) {  // (a smaller one: too few differences)
     Scene one = chosen;
     one.render.spp = 1;
     one.render.target_error = lights;  // (as the frame below takes it)

@@ -287,3 +287,7 @@ def test_one_sample_a_pixel_is_chosen_from_the_frame_itself():
         else:
             assert chosen(report, "render.spp") > 4 and "second differences put its error at" in line, line
             assert ", over 0.01" in line, line
+    # A frame under 16 pixels a side has too few differences to judge itself: the passes choose.
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.1), base_dir=SCENES), report=True,
+                                   width=12, height=12)
+    assert np.isfinite(img).all() and "second differences" not in " ".join(report["choices"])
