@@ -126,6 +126,9 @@ class AutoPoint:
     rel_rmse: float
     choices: list[str] = field(default_factory=list)
     reference_error: float = math.nan  # the reference's own, measured where auto misses the budget
+    # auto's time and a chart setting's, medians of renders of the two taken in turn (so that the
+    # machine's load, which drifts over a run, weighs on both alike): {"fastest": (auto, setting)}
+    paired: dict[str, tuple[float, float]] = field(default_factory=dict)
 
 
 def _fastest(rows: Sequence[Mapping[str, Any]], error: float) -> Mapping[str, Any] | None:
@@ -139,9 +142,10 @@ def auto_row(point: AutoPoint, rows: Sequence[Mapping[str, Any]], knobs: Sequenc
     the fastest setting of the chart meeting the budget (the issue's comparison) and the fastest
     as accurate as auto (none: no setting is), with auto's time over theirs."""
     def compared(setting: Mapping[str, Any] | None, prefix: str) -> dict[str, Any]:
+        auto_ms, setting_ms = point.paired.get(prefix) or (point.ms, setting["ms_median"] if setting else math.nan)
         return {prefix: chart.format_settings({k: setting[k] for k in knobs}) if setting else None,
-                f"{prefix}_ms": setting["ms_median"] if setting else math.nan,
-                f"{prefix}_ratio": point.ms / setting["ms_median"] if setting else math.nan}
+                f"{prefix}_ms": setting_ms if setting else math.nan,
+                f"{prefix}_ratio": auto_ms / setting_ms if setting else math.nan}
 
     met = point.rel_rmse <= point.budget
     return {
@@ -222,6 +226,7 @@ class Atlas:
         table = []
         if self.auto and c.auto:
             points = self.auto_points(c, doc, base_dir, w, h, rows, ref_key)
+            self.pair_times(c, doc, base_dir, w, h, rows, points)
             table = [auto_row(p, rows, knobs) for p in points]
         marks = [(f"auto {r['budget']:g}", r["ms"], r["rel_rmse"]) for r in table]
         png = self.out / f"{c.name}.png"
@@ -265,6 +270,32 @@ class Atlas:
                 p.reference_error = own
         self.autos[ref_key] = points
         return points
+
+    def pair_times(self, c, doc, base_dir, w, h, rows, points: Sequence[AutoPoint]) -> None:
+        """Each auto point against the fastest setting meeting its budget and the fastest as
+        accurate as it, timed in turn, render for render (at least 5 of each, then up to 100 while
+        they add up to REPEAT_SECONDS), into AutoPoint.paired (the chart's settings were timed one
+        after the other, a minute or more apart)."""
+        import lumen_cpp
+
+        fixed = {"width": w, "height": h, **({"threads": self.threads} if self.threads is not None else {})}
+        variants = chart.SceneVariants(doc, base_dir)
+        for p in points:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                auto = lumen_cpp.load_scene(with_auto(doc, p.budget), base_dir=base_dir)
+            for prefix, setting in (("fastest", _fastest(rows, p.budget)), ("as_accurate", _fastest(rows, p.rel_rmse))):
+                if setting is None:
+                    continue
+                combo = {k: setting[k] for k in rows.knobs}
+                scene, overrides = variants.get(combo), {**fixed, **scene_knobs.split(combo)[1]}
+                a, b = [], []
+                while len(a) < 5 or (len(a) < 100 and sum(a) + sum(b) < REPEAT_SECONDS * 1e3):
+                    a.append(float(lumen_cpp.render(auto, report=True, seed=AUTO_SEED, **fixed)[1]["ms_total"]))
+                    b.append(float(lumen_cpp.render(scene, report=True, **overrides)[1]["ms_total"]))
+                p.paired[prefix] = (statistics.median(a), statistics.median(b))
+                self.log(f"{c.name}: auto {p.budget:g} against {chart.format_settings(combo)}, in turn: "
+                         f"{p.paired[prefix][0]:.1f} / {p.paired[prefix][1]:.1f} ms")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -330,7 +361,9 @@ def write_page(out: Path, results: Sequence[Mapping[str, Any]], regimes: Sequenc
                   f". Auto's time (its measuring passes included) was within {t:g}x of the fastest setting of "
                   f"the chart meeting the same budget in **{s['fastest_within']} of {s['fastest_compared']}** "
                   f"cases where one does (target: all), and within {t:g}x of the fastest setting as accurate as "
-                  f"auto in {s['as_accurate_within']} of {s['as_accurate_compared']}.", ""]
+                  f"auto in {s['as_accurate_within']} of {s['as_accurate_compared']}. (Each ratio is of medians "
+                  f"of the two rendered in turn, at least 5 renders of each; the tables' ms of a setting is "
+                  f"that median, auto's own ms its median of its first renders.)", ""]
     lines += ["## Speed against accuracy", ""]
     for r in results:
         lines += chart_section(r)

@@ -78,6 +78,10 @@ def test_auto_row_compares_with_the_fastest_setting_meeting_the_budget_and_as_ac
     loose = atlas.auto_row(atlas.AutoPoint(0.1, 60.0, 0.04), rows, ["spp"])
     assert loose["fastest"] == "spp=4" and loose["fastest_ratio"] == pytest.approx(2.0)
     assert loose["as_accurate"] == "spp=16" and loose["as_accurate_ratio"] == pytest.approx(0.6)
+    # Timed in turn with the setting, the ratio is of those medians (the setting's ms too).
+    paired = atlas.auto_row(atlas.AutoPoint(0.1, 60.0, 0.04, paired={"fastest": (40.0, 32.0)}), rows, ["spp"])
+    assert paired["fastest_ratio"] == pytest.approx(1.25) and paired["fastest_ms"] == 32.0
+    assert paired["as_accurate_ratio"] == pytest.approx(0.6)  # (not paired: the chart's times)
     # A miss within the reference's own error is not judged.
     blurred = atlas.auto_row(atlas.AutoPoint(0.01, 200.0, 0.012, reference_error=0.008), rows, ["spp"])
     assert not blurred["met"] and not blurred["judged"]
