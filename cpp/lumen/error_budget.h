@@ -68,6 +68,18 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
 // The sample count of that plan for a light of solid angle `omega` [sr] from its nearest surface.
 int adaptive_sample_count(float omega, int spp, float budget);
 
+// Object o's size on screen (view space `g`, `focal_px` pixels per unit at the image plane,
+// pixels about the image's centre): the area its triangles in front of the eye cover [px²] (both
+// sides of a closed surface: twice its silhouette) and the longer side of their bounding box.
+struct ScreenFootprint {
+  double area = 0.0, extent = 0.0;
+  bool in_view = false;  // the box meets the image of half-sizes `half`
+};
+ScreenFootprint screen_footprint(const ViewGeometry& g, size_t o, float focal_px, vec2 half);
+// The narrowest object in view, its width area/(2·extent) [px] (a sphere ρ px across: ~1.6ρ;
+// a wire: its width); infinity without one. Below 2 px, pixel centres alone may miss it.
+double narrowest_width_px(const ViewGeometry& g, float focal_px, vec2 half);
+
 // The shading mode of object o under the budget (its own mode when it gives one).
 ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
                            float budget, std::string& choice);
@@ -105,7 +117,9 @@ double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b);
 // edges fall as spp^(-3/4) (Mitchell 1996; cornell_area.json's ceiling light: as spp^(-0.81)
 // from 1 to 4 samples, spp^(-0.93) from 4 to 16); a sphere's outline is taken to fall as
 // spp^(-1/2), the slowest rate: curved at the pixel's scale, a sphere light 2 pixels across fell
-// as spp^(-0.55) from 4 to 16 samples.
+// as spp^(-0.55) from 4 to 16 samples. L̄² is at least what the emitters give the image, Σ A·Le²
+// / (W·H) for the areas A they cover: a small one that every sample misses leaves the measured
+// image black.
 struct EmitterOutlines {
   double spheres = 0.0, polygons = 0.0;  // the one-sample relative RMSEs of each kind
 };
@@ -151,7 +165,11 @@ std::string describe(const Aliasing& a, int spp);
 // locked to the pixel grid).
 // The sums are taken tile by tile (render_frame, as each tile is shaded), over the tile's inner
 // pixels' differences.
+// The sums are of the tile's values over its largest (so that no square over- or underflows:
+// radiance from 1e-25 to 1e20 reads the same), times its square; a tile holding an infinite or
+// NaN value makes them not `finite` (and the error infinite).
 struct SecondDifferences {
+  bool finite = true;
   double dd_x = 0.0, dd_y = 0.0, i2 = 0.0;  // Σ d_x², Σ d_y², Σ I²
   double do_x = 0.0, do_y = 0.0, lap = 0.0;  // Σ ⌊−d_x·d_x'⌋, Σ ⌊−d_y·d_y'⌋, Σ (d_x + d_y)²
   double n_dx = 0.0, n_dy = 0.0, n_ox = 0.0, n_oy = 0.0, n_lap = 0.0, n = 0.0;  // their counts

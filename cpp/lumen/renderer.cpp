@@ -131,6 +131,7 @@ struct FramePart {
   // Per light, its contribution squared, summed over the probe's pixels and channels (if asked).
   bool measure_lights = false;
   std::vector<double> light_sums;
+  double narrowest_px = 0.0;  // the narrowest object's width on screen (error_budget.h), by the probe
   SecondDifferences probe_sums() const {
     SecondDifferences d;
     for (size_t t = 0; t < tile_sums.size(); ++t)
@@ -295,7 +296,10 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   image.height = rs.height;
   image.pixels.resize(size_t(rs.width) * size_t(rs.height) * 3);  // (every tile writes its pixels)
   const size_t frame_tiles = raster.tile_count();
-  if (part && !part->rest) part->tile_sums.assign(frame_tiles, {}), part->tiles_x = raster.tiles_x();
+  if (part && !part->rest) {
+    part->tile_sums.assign(frame_tiles, {}), part->tiles_x = raster.tiles_x();
+    part->narrowest_px = narrowest_width_px(geometry, xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height)));
+  }
   std::vector<size_t> tile_list;  // the tiles to render (all but a part's)
   for (size_t t = 0; t < frame_tiles; ++t)
     if (!part || part->in_probe(t) != part->rest) tile_list.push_back(t);
@@ -384,7 +388,8 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       pilot_counts[l] += scratch.pilot_count[l];
     }
   }
-  if (progress && done_before + tiles == frame_tiles) progress(1.0);  // (not after a probe with tiles to come)
+  // (a part's render() reports when the frame it keeps is done)
+  if (progress && !part && !progress(1.0)) throw RenderCancelled();
 
   stats.ms_tiles = ms_since(t0);
   if (measuring) {
@@ -537,8 +542,11 @@ static Image complete_frame(const Scene& scene, FramePart& probe, RenderStats& s
 }
 
 // render()'s report under the budget: its time from `t_start`, of which the kept frame's
-// (frame.ms_total) and the budget's (the rest).
-static Image finish(Image image, RenderStats& frame, RenderStats* stats, Clock::time_point t_start) {
+// (frame.ms_total) and the budget's (the rest); with `progress`, the frame done (a frame kept from
+// parts: no render_frame has said so).
+static Image finish(Image image, RenderStats& frame, RenderStats* stats, Clock::time_point t_start,
+                    const ProgressFn& progress = {}) {
+  if (progress && !progress(1.0)) throw RenderCancelled();
   if (stats) {
     const double frame_ms = frame.ms_total;
     *stats = std::move(frame);
@@ -649,15 +657,24 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     };
     const double probe_error = at_one(probe.probe_sums());
     over_budget = versus_budget("the one-sample probe's second differences put its error at", probe_error, pixels);
-    const bool whole = probe.probed() == probe.tile_sums.size();
-    if (whole || probe_error <= (1.0 + 8.0 / std::sqrt(double(probe.probed()))) * pixels) {
+    // Not judged by itself: a frame with an object under 2 px wide (which every pixel centre may
+    // miss: a sphere between them left a 16² frame black), or a black one.
+    const bool whole = probe.probed() == probe.tile_sums.size(), narrow = probe.narrowest_px < 2.0;
+    if (narrow) {
+      char note[120];
+      std::snprintf(note, sizeof note, "an object %.3g px wide, which pixel centres can miss: the one-sample frame "
+                    "not judged by itself", probe.narrowest_px);
+      over_budget = note;
+    } else if (whole || probe_error <= (1.0 + 8.0 / std::sqrt(double(probe.probed()))) * pixels) {
       frame = complete_frame(one, probe, frame_stats, monotone, choices);
-      const double error = at_one(probe.frame_sums());
-      over_budget = versus_budget("the one-sample frame's second differences put its error at", error, pixels);
-      if (error <= pixels) {
+      const SecondDifferences all = probe.frame_sums();
+      const double error = at_one(all);
+      over_budget = all.i2 > 0.0 ? versus_budget("the one-sample frame's second differences put its error at", error, pixels)
+                                 : "the one-sample frame black: not judged by itself";
+      if (all.i2 > 0.0 && error <= pixels) {
         frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()),
                                    "render.spp: 1 (" + over_budget + ")");
-        return finish(std::move(frame), frame_stats, stats, t_start);
+        return finish(std::move(frame), frame_stats, stats, t_start, monotone);
       }
     }
   }
@@ -742,7 +759,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   if (probed && spp == 1) {  // the passes keep the one-sample frame (completed, if only probed)
     if (frame.pixels.empty()) frame = complete_frame(chosen, probe, frame_stats, monotone, choices);
     frame_stats.choices.insert(frame_stats.choices.begin() + std::ptrdiff_t(choices.size()), spp_choice);
-    return finish(std::move(frame), frame_stats, stats, t_start);
+    return finish(std::move(frame), frame_stats, stats, t_start, monotone);
   }
   choices.push_back(spp_choice);
   RenderStats final_stats;

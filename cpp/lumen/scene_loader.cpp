@@ -45,6 +45,9 @@ void validate_render_settings(const RenderSettings& r, const std::string& source
   check(r.threads, 0, 1024, "render.threads");
   check(r.spectral, 0, kMaxSpectralBins, "render.spectral");
   check(r.area_samples, 0, 65536, "render.area_samples");
+  if (r.automatic_quality && r.area_samples > 0)
+    throw SceneError(source + ": render.area_samples: it and \"quality\": \"auto\" exclude each other (auto chooses "
+                     "every light's samples)");
   if (!(r.tessellation_px >= kMinTessellationPx && r.tessellation_px <= kMaxTessellationPx))
     throw SceneError(source + ": render.tessellation_px: must be in [" + std::to_string(kMinTessellationPx) + ", " +
                      std::to_string(kMaxTessellationPx) + "]");

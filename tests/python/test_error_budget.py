@@ -291,3 +291,66 @@ def test_one_sample_a_pixel_is_chosen_from_the_frame_itself():
     img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.1), base_dir=SCENES), report=True,
                                    width=12, height=12)
     assert np.isfinite(img).all() and "second differences" not in " ".join(report["choices"])
+
+
+def _speck(width: int, radius: float) -> dict:
+    """An emitting sphere `radius` across at the centre of a black frame, off every pixel centre."""
+    return {"camera": {"eye": [0, 0, 4], "target": [0, 0, 0], "fov_deg": 40},
+            "image": {"width": width, "height": width},
+            "materials": {"m": {"model": "lambert", "kd": 0, "emission": 5}},
+            "objects": [{"type": "sphere", "radius": radius, "center": [0.013, 0.021, 0], "material": "m"}],
+            "lights": []}
+
+
+@pytest.mark.filterwarnings("ignore:.*only emission will show")  # (the speck's, expected)
+def test_an_object_between_the_pixel_centres_is_not_left_out():
+    """A sphere 1.4 px across in a 16² frame falls between every pixel centre: its one-sample frame
+    is black, which is not judged by itself (an object under 2 px wide); the passes, with the
+    emitters' closed form against the level the sphere gives the image, take enough samples.
+    (The frame was kept, black: a relative error of 1.)"""
+    ref = lumen_cpp.render(_speck(16, 0.1), spp=1024, seed=3)
+    img, report = lumen_cpp.render(with_budget(_speck(16, 0.1), 0.1), report=True, seed=1)
+    line = next(c for c in report["choices"] if c.startswith("render.spp: "))
+    assert "not judged by itself" in line and chosen(report, "render.spp") > 1, line
+    assert img.max() > 0 and relative_rmse(img, ref) <= 0.1, line
+    # At 64², a sphere 1.7 px across that the passes miss too: the closed form alone sees it.
+    ref = lumen_cpp.render(_speck(64, 0.05), spp=1024, seed=3)
+    img, report = lumen_cpp.render(with_budget(_speck(64, 0.05), 0.3), report=True, seed=1)
+    assert "the emitting spheres' outlines err by" in " ".join(report["choices"])
+    assert relative_rmse(img, ref) <= 0.3
+
+
+def test_the_frames_estimate_does_not_depend_on_the_radiance_scale():
+    """The second differences are summed over each tile's largest value: scenes/cornell.json with
+    its light and ambient 1e-25 to 1e20 times as bright chooses as at 1 (its squares overflowed
+    float at 1e18, and underflowed at 1e-25: "error at 0", the frame kept)."""
+    doc = scene_doc("cornell.json")
+    lines = []
+    for k in (1.0, 1e-25, 1e18, 1e20):
+        d = copy.deepcopy(doc)
+        d["lights"][0]["intensity"] = [4.0 * k] * 3
+        d["ambient"] = [0.03 * k] * 3
+        _, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(d, 0.01), base_dir=SCENES), report=True,
+                                     width=128, height=128, seed=1)
+        lines.append(next(c for c in report["choices"] if c.startswith("render.spp: ")))
+    assert all(line == lines[0] for line in lines), lines
+    assert "nan" not in lines[0] and chosen({"choices": lines}, "render.spp") > 1
+
+
+def test_progress_reaches_one_only_when_the_kept_frame_is_done():
+    """A 128² frame is probed whole; where the passes then choose more samples, it is not done:
+    progress reaches 1.0 once, at the end, and a False there still cancels."""
+    auto = lumen_cpp.load_scene(with_budget(scene_doc("cornell.json"), 0.01), base_dir=SCENES)
+    fractions = []
+    lumen_cpp.render(auto, width=128, height=128, seed=1, progress=lambda f: fractions.append(f) or True)
+    assert fractions == sorted(fractions) and fractions.count(1.0) == 1 and fractions[-1] == 1.0, fractions
+    for quality in (0.1, 0.01):  # the one-sample frame kept, and not
+        auto = lumen_cpp.load_scene(with_budget(scene_doc("cornell.json"), quality), base_dir=SCENES)
+        with pytest.raises(lumen_cpp.RenderCancelled):
+            lumen_cpp.render(auto, width=128, height=128, seed=1, progress=lambda f: f < 1.0)
+
+
+def test_area_samples_and_auto_exclude_each_other_as_a_render_override():
+    auto = lumen_cpp.load_scene(with_budget(scene_doc("cornell_area.json"), 0.1), base_dir=SCENES)
+    with pytest.raises(ValueError, match=r"render\(\): render.area_samples: .*exclude each other"):
+        lumen_cpp.render(auto, area_samples=4, width=32, height=32)
