@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include "batched_lighting.h"
@@ -376,78 +377,68 @@ double choose_tessellation(Scene& scene, const FrameTransforms& t, float budget,
   return 0.6 * std::sqrt(std::min(taken / pixels, 1e12));
 }
 
-// Adds f(i) over [begin, end) into 16 running sums (a loop the compiler turns into SIMD; a single
-// sum would be a chain of dependent additions).
-template <class F>
-static void accumulate(float (&partial)[16], size_t begin, size_t end, F f) {
-  size_t i = begin;
-  for (; i + 16 <= end; i += 16)
-    for (size_t j = 0; j < 16; ++j) partial[j] += f(i + j);
-  for (; i < end; ++i) partial[i % 16] += f(i);
-}
-
-static double total(const float (&partial)[16]) {
-  double sum = 0.0;
-  for (float p : partial) sum += double(p);
-  return sum;
-}
-
 SecondDifferences& SecondDifferences::operator+=(const SecondDifferences& o) {
   finite = finite && o.finite;
-  dd_x += o.dd_x, dd_y += o.dd_y, i2 += o.i2, do_x += o.do_x, do_y += o.do_y, lap += o.lap;
-  n_dx += o.n_dx, n_dy += o.n_dy, n_ox += o.n_ox, n_oy += o.n_oy, n_lap += o.n_lap, n += o.n;
+  dd_x += o.dd_x, dd_y += o.dd_y, do_x += o.do_x, do_y += o.do_y, lap += o.lap, i2 += o.i2, n += o.n;
   return *this;
 }
 
 SecondDifferences second_differences(const float* image, int width, const TileRange& r) {
-  // In float over the region (a tile: a few thousand terms a sum), of its values over the
-  // largest, in double at the end.
   SecondDifferences s;
-  float dd_x[16] = {}, dd_y[16] = {}, do_x[16] = {}, do_y[16] = {}, lap[16] = {}, i2[16] = {};
   const size_t step = size_t(width) * 3;  // a row; a pixel is 3 channels
-  const size_t len = size_t(std::max(0, r.x1 - r.x0)) * 3, rows = size_t(std::max(0, r.y1 - r.y0));
-  float top = 0.0f;
+  const size_t len = size_t(std::max(0, r.x1 - r.x0)) * 3;
+  // The largest |value|, as the largest of the values' bits without their sign (non-negative
+  // floats order as their bits do; infinities and NaNs above every finite one): one integer
+  // maximum, which the compiler turns into SIMD.
+  uint32_t largest = 0;
   for (int y = r.y0; y < r.y1; ++y) {
     const float* row = image + size_t(y) * step + size_t(r.x0) * 3;
-    for (size_t i = 0; i < len; ++i) top = std::max(top, std::fabs(row[i]));  // (NaN: not > top)
-    for (size_t i = 0; i < len; ++i) s.finite = s.finite && std::isfinite(row[i]);
+    for (size_t i = 0; i < len; ++i) {
+      uint32_t bits;
+      std::memcpy(&bits, row + i, sizeof bits);
+      largest = std::max(largest, bits & 0x7fffffffu);
+    }
   }
+  s.finite = largest < 0x7f800000u;
   if (!s.finite) return s;
+  float top;
+  std::memcpy(&top, &largest, sizeof top);
   const float scale = top > 1e-30f ? 1.0f / top : 0.0f;  // (below: black beside anything)
-  for (int y = r.y0; y < r.y1; ++y) {
+  // Every other row of the pixels whose terms all lie in the region (one in from its left and
+  // top, two from its right and bottom), all six sums in one loop, in 16 running sums each (a
+  // loop the compiler turns into SIMD), in float over the region, in double at the end.
+  float dd_x[16] = {}, dd_y[16] = {}, do_x[16] = {}, do_y[16] = {}, lap[16] = {}, i2[16] = {};
+  const size_t begin = 3, end = len > 9 ? len - 6 : begin;
+  for (int y = r.y0 + 1; y + 2 < r.y1; y += 2) {
     const float* row = image + size_t(y) * step + size_t(r.x0) * 3;
-    // the second difference at i along a stride s (3 along x, `step` along y), over `top`
-    auto d = [&](size_t i, size_t s) { return (row[i + s] - 2.0f * row[i] + row[i - s]) * scale; };
-    accumulate(i2, 0, len, [&](size_t i) { return (row[i] * scale) * (row[i] * scale); });
-    if (len > 6)
-      accumulate(dd_x, 3, len - 3, [&](size_t i) { return d(i, 3) * d(i, 3); });
-    if (len > 9)
-      accumulate(do_x, 3, len - 6, [&](size_t i) { return std::max(0.0f, -d(i, 3) * d(i + 3, 3)); });
-    if (y == r.y0 || y + 1 >= r.y1) continue;
-    accumulate(dd_y, 0, len, [&](size_t i) { return d(i, step) * d(i, step); });
-    if (len > 6)
-      accumulate(lap, 3, len - 3, [&](size_t i) { return (d(i, 3) + d(i, step)) * (d(i, 3) + d(i, step)); });
-    if (y + 2 < r.y1)
-      accumulate(do_y, 0, len, [&](size_t i) { return std::max(0.0f, -d(i, step) * d(i + step, step)); });
+    // the second difference at i along a stride a (3 along x, `step` along y), over `top`
+    auto d = [&](size_t i, size_t a) { return (row[i + a] - 2.0f * row[i] + row[i - a]) * scale; };
+    auto add = [&](size_t i, size_t j) {
+      const float v = row[i] * scale, dx = d(i, 3), dy = d(i, step);
+      i2[j] += v * v, dd_x[j] += dx * dx, dd_y[j] += dy * dy, lap[j] += (dx + dy) * (dx + dy);
+      do_x[j] += std::max(0.0f, -dx * d(i + 3, 3)), do_y[j] += std::max(0.0f, -dy * d(i + step, step));
+    };
+    size_t i = begin;
+    for (; i + 16 <= end; i += 16)
+      for (size_t j = 0; j < 16; ++j) add(i + j, j);
+    for (; i < end; ++i) add(i, i % 16);
+    s.n += double(end - begin);
   }
-  const double unit = double(top) * double(top);
-  s.dd_x = total(dd_x) * unit, s.dd_y = total(dd_y) * unit, s.do_x = total(do_x) * unit, s.do_y = total(do_y) * unit;
-  s.lap = total(lap) * unit, s.i2 = total(i2) * unit;
-  s.n = double(rows * len);
-  s.n_dx = len > 6 ? double(rows * (len - 6)) : 0.0, s.n_ox = len > 9 ? double(rows * (len - 9)) : 0.0;
-  s.n_dy = rows > 2 ? double((rows - 2) * len) : 0.0, s.n_oy = rows > 3 ? double((rows - 3) * len) : 0.0;
-  s.n_lap = rows > 2 && len > 6 ? double((rows - 2) * (len - 6)) : 0.0;
+  auto total = [unit = double(top) * double(top)](const float (&partial)[16]) {
+    double sum = 0.0;
+    for (float p : partial) sum += double(p);
+    return sum * unit;
+  };
+  s.dd_x = total(dd_x), s.dd_y = total(dd_y), s.do_x = total(do_x), s.do_y = total(do_y), s.lap = total(lap);
+  s.i2 = total(i2);
   return s;
 }
 
 double one_sample_error(const SecondDifferences& s, bool finer_than_pixels) {
   if (!s.finite) return std::numeric_limits<double>::infinity();
-  if (!(s.i2 > 0.0)) return 0.0;
-  auto mean = [](double sum, double count) { return count > 0.0 ? sum / count : 0.0; };
-  const double level = s.i2 / s.n;
-  const double e_d = std::sqrt((mean(s.dd_x, s.n_dx) + mean(s.dd_y, s.n_dy)) / 12.0 / level);
-  const double e_o =
-      std::sqrt(((mean(s.do_x, s.n_ox) + mean(s.do_y, s.n_oy)) / 12.0 + mean(s.lap, s.n_lap) / 576.0) / level);
+  if (!(s.i2 > 0.0)) return 0.0;  // (the means' common count cancels)
+  const double e_d = std::sqrt((s.dd_x + s.dd_y) / 12.0 / s.i2);
+  const double e_o = std::sqrt(((s.do_x + s.do_y) / 12.0 + s.lap / 576.0) / s.i2);
   return finer_than_pixels ? e_d : std::min(e_d, 1.25 * e_o);
 }
 

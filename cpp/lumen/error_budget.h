@@ -163,16 +163,16 @@ std::string describe(const Aliasing& a, int spp);
 // 64² to 512², 0.92 (the bunny at 64²) to 3.2 times the true error (the room at 64², its smooth
 // walls), 1.2 to 1.9 in most. What the centres miss together, none of them shows (a pattern
 // locked to the pixel grid).
-// The sums are taken tile by tile (render_frame, as each tile is shaded), over the tile's inner
-// pixels' differences.
+// The sums are taken tile by tile (render_frame, as each tile is shaded), over every other row
+// of the tile's inner pixels (one in from its left and top, two from its right and bottom).
 // The sums are of the tile's values over its largest (so that no square over- or underflows:
 // radiance from 1e-25 to 1e20 reads the same), times its square; a tile holding an infinite or
 // NaN value makes them not `finite` (and the error infinite).
 struct SecondDifferences {
   bool finite = true;
-  double dd_x = 0.0, dd_y = 0.0, i2 = 0.0;  // Σ d_x², Σ d_y², Σ I²
+  double dd_x = 0.0, dd_y = 0.0, i2 = 0.0;   // Σ d_x², Σ d_y², Σ I²
   double do_x = 0.0, do_y = 0.0, lap = 0.0;  // Σ ⌊−d_x·d_x'⌋, Σ ⌊−d_y·d_y'⌋, Σ (d_x + d_y)²
-  double n_dx = 0.0, n_dy = 0.0, n_ox = 0.0, n_oy = 0.0, n_lap = 0.0, n = 0.0;  // their counts
+  double n = 0.0;                            // their count (pixels × channels)
   SecondDifferences& operator+=(const SecondDifferences& o);
 };
 SecondDifferences second_differences(const float* image, int width, const TileRange& region);

@@ -286,7 +286,8 @@ TEST(ErrorBudget, TheOneSampleFrameOverestimatesStepsAndCurvatureByAQuarter) {
   const double e1 = std::sqrt(diff / sum);
   EXPECT_GT(e1, 0.01);
   EXPECT_NEAR(estimate(centres, w, h) / e1, 1.34, 0.03);
-  EXPECT_NEAR(estimate(centres, w, h, true) / e1, std::sqrt(2.0), 0.05);  // (e_d alone)
+  // (e_d alone: √2, and 5% more for its level over the tiles' inner pixels, darker than the whole)
+  EXPECT_NEAR(estimate(centres, w, h, true) / e1, 1.05 * std::sqrt(2.0), 0.03);
   const PixelBuffer ramp = image_of(w, h, [](int x, int y) { return 0.1 + 0.003 * x + 0.002 * y; });
   EXPECT_LT(estimate(ramp, w, h), 1e-5);
   const double a = 1e-4;  // (centred on each tile: I from 1 to 1.05)
