@@ -404,12 +404,13 @@ SecondDifferences second_differences(const float* image, int width, const TileRa
   float top;
   std::memcpy(&top, &largest, sizeof top);
   const float scale = top > 1e-30f ? 1.0f / top : 0.0f;  // (below: black beside anything)
-  // Every other row of the pixels whose terms all lie in the region (one in from its left and
-  // top, two from its right and bottom), all six sums in one loop, in 16 running sums each (a
-  // loop the compiler turns into SIMD), in float over the region, in double at the end.
+  // The pixels whose terms all lie in the region (one in from its left and top, two from its
+  // right and bottom), all six sums in one loop, in 16 running sums each (a loop the compiler
+  // turns into SIMD), in float over the region, in double at the end. (Not every other row: a
+  // step between an odd row and the next would have no product of d_y and its next.)
   float dd_x[16] = {}, dd_y[16] = {}, do_x[16] = {}, do_y[16] = {}, lap[16] = {}, i2[16] = {};
   const size_t begin = 3, end = len > 9 ? len - 6 : begin;
-  for (int y = r.y0 + 1; y + 2 < r.y1; y += 2) {
+  for (int y = r.y0 + 1; y + 2 < r.y1; ++y) {
     const float* row = image + size_t(y) * step + size_t(r.x0) * 3;
     // the second difference at i along a stride a (3 along x, `step` along y), over `top`
     auto d = [&](size_t i, size_t a) { return (row[i + a] - 2.0f * row[i] + row[i - a]) * scale; };

@@ -160,11 +160,12 @@ std::string describe(const Aliasing& a, int spp);
 // alone where the frame has more visible triangles than pixels (`finer_than_pixels`: its
 // aliasing is as noise, which e_o can read low: 0.72 for the Stanford bunny at 64²). Over
 // scenes/cornell.json and materials.json and the bunny, teapot and spot of ../shared/meshes at
-// 64² to 512², 0.92 (the bunny at 64²) to 3.2 times the true error (the room at 64², its smooth
-// walls), 1.2 to 1.9 in most. What the centres miss together, none of them shows (a pattern
-// locked to the pixel grid).
-// The sums are taken tile by tile (render_frame, as each tile is shaded), over every other row
-// of the tile's inner pixels (one in from its left and top, two from its right and bottom).
+// 64² to 512², 1.15 (the teapot at 256²) to 2.8 times the true error (the room at 64², its smooth
+// walls), 1.3 to 1.9 in most. What the centres miss together, none of them shows (a pattern
+// locked to the pixel grid, an object between them: renderer.cpp does not judge a frame by
+// itself where an object is under 2 px wide).
+// The sums are taken tile by tile (render_frame, as each tile is shaded), over the tile's inner
+// pixels (one in from its left and top, two from its right and bottom).
 // The sums are of the tile's values over its largest (so that no square over- or underflows:
 // radiance from 1e-25 to 1e20 reads the same), times its square; a tile holding an infinite or
 // NaN value makes them not `finite` (and the error infinite).
