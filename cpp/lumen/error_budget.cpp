@@ -125,38 +125,39 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
   return plan;
 }
 
-ScreenFootprint screen_footprint(const ViewGeometry& g, size_t o, float focal_px, vec2 half) {
-  ScreenFootprint f;
-  glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (size_t t = g.object_first_triangle[o]; t < g.object_first_triangle[o + 1]; ++t) {
-    const uvec3 v = g.triangles[t];
-    glm::dvec2 s[3];
-    bool in_front = true;
-    for (int a = 0; a < 3; ++a) {
-      const vec3 p = g.position[v[a]];
-      in_front = in_front && p.z < 0.0f;
-      s[a] = glm::dvec2(p.x, p.y) * (double(focal_px) / std::max(-double(p.z), 1e-6));
+std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float focal_px, vec2 half) {
+  std::vector<ScreenFootprint> out(g.object_first_triangle.empty() ? 0 : g.object_first_triangle.size() - 1);
+  for (size_t o = 0; o < out.size(); ++o) {
+    ScreenFootprint& f = out[o];
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (size_t t = g.object_first_triangle[o]; t < g.object_first_triangle[o + 1]; ++t) {
+      const uvec3 v = g.triangles[t];
+      glm::dvec2 s[3];
+      bool in_front = true;
+      for (int a = 0; a < 3; ++a) {
+        const vec3 p = g.position[v[a]];
+        in_front = in_front && p.z < 0.0f;
+        s[a] = glm::dvec2(p.x, p.y) * (double(focal_px) / std::max(-double(p.z), 1e-6));
+      }
+      if (!in_front) continue;
+      f.area += 0.5 * std::fabs((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x));
+      for (const glm::dvec2& q : s) lo = glm::min(lo, q), hi = glm::max(hi, q);
     }
-    if (!in_front) continue;
-    f.area += 0.5 * std::fabs((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x));
-    for (const glm::dvec2& q : s) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    if (!(hi.x >= lo.x)) continue;  // nothing in front
+    f.extent = std::max(hi.x - lo.x, hi.y - lo.y);
+    f.in_view = lo.x < half.x && hi.x > -half.x && lo.y < half.y && hi.y > -half.y;
   }
-  if (!(hi.x >= lo.x)) return f;  // nothing in front
-  f.extent = std::max(hi.x - lo.x, hi.y - lo.y);
-  f.in_view = lo.x < half.x && hi.x > -half.x && lo.y < half.y && hi.y > -half.y;
-  return f;
+  return out;
 }
 
-double narrowest_width_px(const ViewGeometry& g, float focal_px, vec2 half) {
+double narrowest_width_px(const std::vector<ScreenFootprint>& objects) {
   double narrowest = std::numeric_limits<double>::infinity();
-  for (size_t o = 0; o + 1 < g.object_first_triangle.size(); ++o) {
-    const ScreenFootprint f = screen_footprint(g, o, focal_px, half);
+  for (const ScreenFootprint& f : objects)
     if (f.in_view && f.extent > 0.0) narrowest = std::min(narrowest, f.area / (2.0 * f.extent));
-  }
   return narrowest;
 }
 
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, bool batched_lights,
                            float budget, std::string& choice) {
   const Object& object = scene.objects[o];
   if (object.shading) {
@@ -174,7 +175,6 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
     for (int a = 0; a < 3; ++a)
       least_cos = std::min(least_cos, std::clamp(glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]), -1.0f, 1.0f));
   }
-  const double pixels = screen_footprint(g, o, focal_px, vec2(0.0f)).area;  // the area the triangles cover
   const float widest = std::acos(least_cos);  // [rad] (acos falls: the widest angle is the least cosine's)
   const double triangles = double(end - first), vertices = 0.5 * triangles;
   const float error = (n + 1.0f) * widest * widest / 8.0f;

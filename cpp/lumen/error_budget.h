@@ -68,20 +68,21 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
 // The sample count of that plan for a light of solid angle `omega` [sr] from its nearest surface.
 int adaptive_sample_count(float omega, int spp, float budget);
 
-// Object o's size on screen (view space `g`, `focal_px` pixels per unit at the image plane,
+// Each object's size on screen (view space `g`, `focal_px` pixels per unit at the image plane,
 // pixels about the image's centre): the area its triangles in front of the eye cover [px²] (both
 // sides of a closed surface: twice its silhouette) and the longer side of their bounding box.
 struct ScreenFootprint {
   double area = 0.0, extent = 0.0;
   bool in_view = false;  // the box meets the image of half-sizes `half`
 };
-ScreenFootprint screen_footprint(const ViewGeometry& g, size_t o, float focal_px, vec2 half);
+std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float focal_px, vec2 half);
 // The narrowest object in view, its width area/(2·extent) [px] (a sphere ρ px across: ~1.6ρ;
 // a wire: its width); infinity without one. Below 2 px, pixel centres alone may miss it.
-double narrowest_width_px(const ViewGeometry& g, float focal_px, vec2 half);
+double narrowest_width_px(const std::vector<ScreenFootprint>& objects);
 
-// The shading mode of object o under the budget (its own mode when it gives one).
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, float focal_px, bool batched_lights,
+// The shading mode of object o under the budget (its own mode when it gives one); `pixels`: the
+// area its triangles cover on screen (ScreenFootprint::area).
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, bool batched_lights,
                            float budget, std::string& choice);
 
 // Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and
@@ -175,6 +176,7 @@ struct SecondDifferences {
   double do_x = 0.0, do_y = 0.0, lap = 0.0;  // Σ ⌊−d_x·d_x'⌋, Σ ⌊−d_y·d_y'⌋, Σ (d_x + d_y)²
   double n = 0.0;                            // their count (pixels × channels)
   SecondDifferences& operator+=(const SecondDifferences& o);
+  double mean_square() const { return n > 0.0 ? i2 / n : 0.0; }  // mean I²
 };
 SecondDifferences second_differences(const float* image, int width, const TileRange& region);
 double one_sample_error(const SecondDifferences& d, bool finer_than_pixels);

@@ -239,11 +239,14 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     any_shadows = any_shadows || l.casts_shadows;
     any_batched = any_batched || batchable(shading.lights.back());
   }
+  const std::vector<ScreenFootprint> footprints =
+      budget ? screen_footprints(geometry, xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height)))
+             : std::vector<ScreenFootprint>{};
   for (size_t o = 0; o < scene.objects.size(); ++o) {
     ShadingMode mode = scene.objects[o].shading.value_or(rs.shading);
     if (budget && scene.objects[o].emitter_light < 0) {  // (a light's own surface is not lit)
       std::string choice;
-      mode = choose_shading(scene, geometry, o, xf.focal_px, any_batched, rs.target_error, choice);
+      mode = choose_shading(scene, geometry, o, footprints[o].area, any_batched, rs.target_error, choice);
       choices.push_back(scene.objects[o].where + ": " + choice);
     }
     shading.object_shading.push_back(mode);
@@ -298,7 +301,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   const size_t frame_tiles = raster.tile_count();
   if (part && !part->rest) {
     part->tile_sums.assign(frame_tiles, {}), part->tiles_x = raster.tiles_x();
-    part->narrowest_px = narrowest_width_px(geometry, xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height)));
+    part->narrowest_px = narrowest_width_px(footprints);
   }
   std::vector<size_t> tile_list;  // the tiles to render (all but a part's)
   for (size_t t = 0; t < frame_tiles; ++t)
@@ -629,8 +632,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       probe = FramePart{};
       probe.measure_lights = !skippable.empty();
       probe.image = render_frame(one, &frame_stats, monotone, nullptr, choices, nullptr, &probe);
-      const SecondDifferences d = probe.probe_sums();
-      image_mean_square = d.n > 0.0 ? d.i2 / d.n : 0.0;
+      image_mean_square = probe.probe_sums().mean_square();
     };
     render_probe();
     probed = true;
@@ -652,7 +654,7 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     const bool finer = double(frame_stats.raster_triangles) >= double(one.render.width) * one.render.height;
     // (the emitters' outlines against the image's level: the probe's, then the whole frame's)
     auto at_one = [&](const SecondDifferences& d) {
-      const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, d.n > 0.0 ? d.i2 / d.n : 0.0);
+      const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, d.mean_square());
       return std::max({one_sample_error(d, finer), emitters.spheres, emitters.polygons});
     };
     const double probe_error = at_one(probe.probe_sums());
