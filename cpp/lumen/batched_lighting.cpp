@@ -3,6 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+// (GCC 12's AVX-512 intrinsics warn of the undefined value they start from: its bug 105593)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <experimental/simd>
+#pragma GCC diagnostic pop
 
 namespace lumen {
 
@@ -46,14 +52,13 @@ const SampleBatch::Exponents& SampleBatch::exponents() {
 void SampleBatch::reset(size_t capacity) {
   count_ = 0;
   exponents_.reset();
+  capacity = (capacity + kLanes - 1) / kLanes * kLanes;
   if (sample.size() >= capacity) return;
   for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
   for (auto* v : surface_floats()) v->resize(capacity);
-  for (auto* v : {&Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b, &E_r, &E_g, &E_b, &NoL, &lobe})
+  for (auto* v : {&Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b})
     v->resize(capacity);
-  base.resize(capacity);
-  power.resize(capacity);
 }
 
 size_t SampleBatch::extend(size_t count) {
@@ -107,135 +112,176 @@ SurfaceSample SampleBatch::surface(size_t i) const {
   return s;
 }
 
+// The samples in groups of the machine's SIMD width (16 floats with AVX-512, 8 with AVX2), each
+// group lit in registers from the light to the radiance it reflects. The operations are the
+// scalar ones, lane by lane (a SIMD square root or division rounds as the scalar one does).
+namespace stdx = std::experimental;
+using floats = stdx::native_simd<float>;
+using doubles = stdx::rebind_simd_t<double, floats>;
+using int32s = stdx::rebind_simd_t<int32_t, floats>;
+static_assert(SampleBatch::kLanes % floats::size() == 0, "a batch pads its arrays to whole groups");
+
+[[gnu::always_inline]] static inline floats load(const float* p) { return floats(p, stdx::element_aligned); }
+[[gnu::always_inline]] static inline void store(const floats& v, float* p) { v.copy_to(p, stdx::element_aligned); }
+// c ? a : b, lane by lane.
+[[gnu::always_inline]] static inline floats select(const floats::mask_type& c, const floats& a, const floats& b) {
+  floats r = b;
+  stdx::where(c, r) = a;
+  return r;
+}
 // glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
-static inline float clamp01(float x) {
-  float lo = x < 0.0f ? 0.0f : x;
-  return 1.0f < lo ? 1.0f : lo;
+[[gnu::always_inline]] static inline floats clamp01(const floats& x) {
+  const floats lo = select(x < 0.0f, floats(0.0f), x);
+  return select(floats(1.0f) < lo, floats(1.0f), lo);
 }
 
-void light_batch(SampleBatch& b, const ViewLight& light) {
-  const size_t count = b.size();
-  float *Lx = b.Lx.data(), *Ly = b.Ly.data(), *Lz = b.Lz.data(), *dist = b.distance.data();
-  float *Er = b.E_r.data(), *Eg = b.E_g.data(), *Eb = b.E_b.data();
-  const float *px = b.px.data(), *py = b.py.data(), *pz = b.pz.data();
+// What one light gives a group of samples: L, the distance, and f·max(0, N·L)·E⊥.
+struct GroupLight {
+  floats Lx, Ly, Lz, distance, r, g, b;
+};
 
-  // The light: L, distance and E⊥ at each sample (ViewLight::sample_from).
-  if (const auto* pl = std::get_if<PointLight>(&light.model)) {
-    const float x0 = pl->position.x, x1 = pl->position.y, x2 = pl->position.z;
-    const float Ir = pl->intensity.x, Ig = pl->intensity.y, Ib = pl->intensity.z;
-    // 1/d² as 1/(0 + 0·d + 1·d²): the same bits, and no branch in the loop.
-    const Attenuation& at = pl->attenuation;
-    const float a0 = at.inverse_square ? 0.0f : at.a.x, a1 = at.inverse_square ? 0.0f : at.a.y,
-                a2 = at.inverse_square ? 1.0f : at.a.z;
-    constexpr float kMin = Attenuation::kMinDistance;
-#pragma GCC ivdep
-    for (size_t i = 0; i < count; ++i) {
-      const float tx = x0 - px[i], ty = x1 - py[i], tz = x2 - pz[i];
-      const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
-      const bool away = d > 0.0f;
-      Lx[i] = away ? tx / d : 0.0f;
-      Ly[i] = away ? ty / d : 0.0f;
-      Lz[i] = away ? tz / d : 1.0f;
-      dist[i] = d;
-      const float dd = std::max(d, kMin);
-      const float denom = a0 + a1 * dd + a2 * dd * dd;
-      const float att = 1.0f / std::max(denom, kMin * kMin);
-      Er[i] = Ir * att, Eg[i] = Ig * att, Eb[i] = Ib * att;
-    }
-  } else {
-    const auto& dl = std::get<DirectionalLight>(light.model);
-    const float l0 = -dl.direction.x, l1 = -dl.direction.y, l2 = -dl.direction.z;
-    const float e0 = dl.irradiance.x, e1 = dl.irradiance.y, e2 = dl.irradiance.z;
-    for (size_t i = 0; i < count; ++i) {
-      Lx[i] = l0, Ly[i] = l1, Lz[i] = l2;
-      dist[i] = std::numeric_limits<float>::infinity();
-      Er[i] = e0, Eg[i] = e1, Eb[i] = e2;
-    }
-  }
-
-  // The model's lobes (materials/*.h): NoL, and the specular lobe's base (N·H or R·V).
-  const float *nx = b.nx.data(), *ny = b.ny.data(), *nz = b.nz.data();
-  const float *vx = b.vx.data(), *vy = b.vy.data(), *vz = b.vz.data();
-  float *NoL = b.NoL.data(), *lobe = b.lobe.data();
-#pragma GCC ivdep
-  for (size_t i = 0; i < count; ++i) NoL[i] = nx[i] * Lx[i] + ny[i] * Ly[i] + nz[i] * Lz[i];
-  if (b.model == BatchModel::blinn_phong) {
-#pragma GCC ivdep
-    for (size_t i = 0; i < count; ++i) {
-      const float sx = Lx[i] + vx[i], sy = Ly[i] + vy[i], sz = Lz[i] + vz[i];
-      const float len = std::sqrt(sx * sx + sy * sy + sz * sz);
-      lobe[i] = len > 1e-12f ? clamp01((nx[i] * sx + ny[i] * sy + nz[i] * sz) / len) : 0.0f;
-    }
-  } else if (b.model == BatchModel::phong) {
-#pragma GCC ivdep
-    for (size_t i = 0; i < count; ++i) {
-      const float k = 2.0f * NoL[i];
-      const float rx = k * nx[i] - Lx[i], ry = k * ny[i] - Ly[i], rz = k * nz[i] - Lz[i];
-      lobe[i] = clamp01(rx * vx[i] + ry * vy[i] + rz * vz[i]);
-    }
-  }
-  if (b.model != BatchModel::lambert) {
-    // lobe^n (power.h): squaring in double, every sample through the same bits of n.
-    const SampleBatch::Exponents& e = b.exponents();
-    const int32_t largest = e.largest;
-    if (e.integer && e.uniform) {
-      // One n for the whole batch (one material, or several alike): its bits are the same for
-      // every sample, so each step is a plain product, no per-sample choice.
-      double *base = b.base.data(), *pw = b.power.data();
-      for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]), pw[i] = 1.0;
-      for (int bit = 0; (largest >> bit) != 0; ++bit) {
-        if ((largest >> bit) & 1) {
-#pragma GCC ivdep
-          for (size_t i = 0; i < count; ++i) pw[i] = pw[i] * base[i];
-        }
-        if ((largest >> (bit + 1)) == 0) break;  // (the last square is not used)
-#pragma GCC ivdep
-        for (size_t i = 0; i < count; ++i) base[i] = base[i] * base[i];
-      }
-      for (size_t i = 0; i < count; ++i) lobe[i] = float(pw[i]);
-    } else if (e.integer) {
-      double *base = b.base.data(), *pw = b.power.data();
-      const int32_t* m = b.integer_n.data();
-      for (size_t i = 0; i < count; ++i) base[i] = double(lobe[i]), pw[i] = 1.0;
-      for (int bit = 0; (largest >> bit) != 0; ++bit) {
-#pragma GCC ivdep
-        for (size_t i = 0; i < count; ++i) {
-          pw[i] = (m[i] >> bit) & 1 ? pw[i] * base[i] : pw[i];
-          base[i] = base[i] * base[i];
-        }
-      }
-      for (size_t i = 0; i < count; ++i) lobe[i] = float(pw[i]);
+// The light, flattened: a point light's position, intensity and attenuation, or a directional
+// light's direction to it and irradiance.
+struct FlatLight {
+  float x, y, z, e0, e1, e2, a0, a1, a2;
+  explicit FlatLight(const ViewLight& light) {
+    if (const auto* pl = std::get_if<PointLight>(&light.model)) {
+      x = pl->position.x, y = pl->position.y, z = pl->position.z;
+      e0 = pl->intensity.x, e1 = pl->intensity.y, e2 = pl->intensity.z;
+      // 1/d² as 1/(0 + 0·d + 1·d²): the same bits.
+      const Attenuation& at = pl->attenuation;
+      a0 = at.inverse_square ? 0.0f : at.a.x, a1 = at.inverse_square ? 0.0f : at.a.y;
+      a2 = at.inverse_square ? 1.0f : at.a.z;
     } else {
-      for (size_t i = 0; i < count; ++i) lobe[i] = power(lobe[i], b.n[i]);
+      const auto& dl = std::get<DirectionalLight>(light.model);
+      x = -dl.direction.x, y = -dl.direction.y, z = -dl.direction.z;
+      e0 = dl.irradiance.x, e1 = dl.irradiance.y, e2 = dl.irradiance.z;
+      a0 = a1 = a2 = 0.0f;
     }
   }
+};
 
-  // Lo = (kd·diffuse + ks·specular)·E⊥·cos, as Material::brdf and reflected() form it; 0 where
-  // the light is behind (NoL not > 0).
-  const float *kdr = b.kd_r.data(), *kdg = b.kd_g.data(), *kdb = b.kd_b.data();
-  const float *ksr = b.ks_r.data(), *ksg = b.ks_g.data(), *ksb = b.ks_b.data();
-  float *outr = b.out_r.data(), *outg = b.out_g.data(), *outb = b.out_b.data();
-  if (b.model == BatchModel::lambert) {
-    const float diffuse = glm::one_over_pi<float>();
-#pragma GCC ivdep
-    for (size_t i = 0; i < count; ++i) {
-      const float c = NoL[i];
-      const bool lit = c > 0.0f;
-      outr[i] = lit ? (kdr[i] * diffuse + ksr[i] * 0.0f) * Er[i] * c : 0.0f;
-      outg[i] = lit ? (kdg[i] * diffuse + ksg[i] * 0.0f) * Eg[i] * c : 0.0f;
-      outb[i] = lit ? (kdb[i] * diffuse + ksb[i] * 0.0f) * Eb[i] * c : 0.0f;
+// lobe^n (power.h): squaring in double, every sample through the bits of its n.
+[[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e, const floats& lobe) {
+  if (!e.integer) {  // some n is not an integer: std::pow, sample by sample
+    alignas(64) float out[floats::size()];
+    store(lobe, out);
+    for (size_t j = 0; j < floats::size() && i + j < b.size(); ++j) out[j] = power(out[j], b.n[i + j]);
+    return load(out);
+  }
+  doubles base = stdx::static_simd_cast<doubles>(lobe), pw = 1.0;
+  if (e.uniform) {  // one n for the batch: the same product at every lane
+    for (int32_t m = e.largest; m != 0; m >>= 1) {
+      if (m & 1) pw *= base;
+      if (m == 1) break;  // (the last square is not used)
+      base *= base;
     }
   } else {
-#pragma GCC ivdep
-    for (size_t i = 0; i < count; ++i) {
-      const float c = NoL[i];
-      const bool lit = c > 0.0f;
-      const float specular = lobe[i] / std::max(c, kMinCosine);
-      outr[i] = lit ? (kdr[i] * 1.0f + ksr[i] * specular) * Er[i] * c : 0.0f;
-      outg[i] = lit ? (kdg[i] * 1.0f + ksg[i] * specular) * Eg[i] * c : 0.0f;
-      outb[i] = lit ? (kdb[i] * 1.0f + ksb[i] * specular) * Eb[i] * c : 0.0f;
+    const int32s m(b.integer_n.data() + i, stdx::element_aligned);
+    for (int bit = 0; (e.largest >> bit) != 0; ++bit) {
+      const doubles set = stdx::static_simd_cast<doubles>((m >> bit) & 1);
+      stdx::where(set != 0.0, pw) = pw * base;
+      base *= base;
+    }
+  }
+  return stdx::static_simd_cast<floats>(pw);
+}
+
+// Light `light` at the samples [i, i + floats::size()) of the batch: the formulas of light.h,
+// lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h, as Material::brdf and
+// reflected() form them.
+template <BatchModel Model, bool Point>
+[[gnu::always_inline]] static inline GroupLight light_group(const SampleBatch& b, size_t i, const FlatLight& light, const SampleBatch::Exponents& e) {
+  GroupLight out;
+  floats Er, Eg, Eb;
+  if (Point) {  // ViewLight::sample_from
+    const floats tx = light.x - load(&b.px[i]), ty = light.y - load(&b.py[i]), tz = light.z - load(&b.pz[i]);
+    const floats d = stdx::sqrt(tx * tx + ty * ty + tz * tz);
+    const auto away = d > 0.0f;
+    out.Lx = select(away, tx / d, floats(0.0f));
+    out.Ly = select(away, ty / d, floats(0.0f));
+    out.Lz = select(away, tz / d, floats(1.0f));
+    out.distance = d;
+    constexpr float kMin = Attenuation::kMinDistance;
+    const floats dd = select(d < kMin, floats(kMin), d);  // std::max(d, kMin)
+    const floats denom = light.a0 + light.a1 * dd + light.a2 * dd * dd;
+    const floats att = 1.0f / select(denom < kMin * kMin, floats(kMin * kMin), denom);
+    Er = light.e0 * att, Eg = light.e1 * att, Eb = light.e2 * att;
+  } else {
+    out.Lx = light.x, out.Ly = light.y, out.Lz = light.z;
+    out.distance = std::numeric_limits<float>::infinity();
+    Er = light.e0, Eg = light.e1, Eb = light.e2;
+  }
+  const floats nx = load(&b.nx[i]), ny = load(&b.ny[i]), nz = load(&b.nz[i]);
+  const floats NoL = nx * out.Lx + ny * out.Ly + nz * out.Lz;
+  const auto lit = NoL > 0.0f;
+  const floats kdr = load(&b.kd_r[i]), kdg = load(&b.kd_g[i]), kdb = load(&b.kd_b[i]);
+  const floats ksr = load(&b.ks_r[i]), ksg = load(&b.ks_g[i]), ksb = load(&b.ks_b[i]);
+  const floats zero(0.0f);
+  if (Model == BatchModel::lambert) {
+    const float diffuse = glm::one_over_pi<float>();
+    out.r = select(lit, (kdr * diffuse + ksr * 0.0f) * Er * NoL, zero);
+    out.g = select(lit, (kdg * diffuse + ksg * 0.0f) * Eg * NoL, zero);
+    out.b = select(lit, (kdb * diffuse + ksb * 0.0f) * Eb * NoL, zero);
+    return out;
+  }
+  // The specular lobe's base: N·H or R·V.
+  const floats vx = load(&b.vx[i]), vy = load(&b.vy[i]), vz = load(&b.vz[i]);
+  floats lobe;
+  if (Model == BatchModel::blinn_phong) {
+    const floats sx = out.Lx + vx, sy = out.Ly + vy, sz = out.Lz + vz;
+    const floats len = stdx::sqrt(sx * sx + sy * sy + sz * sz);
+    lobe = select(len > 1e-12f, clamp01((nx * sx + ny * sy + nz * sz) / len), zero);
+  } else {
+    const floats k = 2.0f * NoL;
+    const floats rx = k * nx - out.Lx, ry = k * ny - out.Ly, rz = k * nz - out.Lz;
+    lobe = clamp01(rx * vx + ry * vy + rz * vz);
+  }
+  const floats specular = lobe_power(b, i, e, lobe) / select(NoL < kMinCosine, floats(kMinCosine), NoL);
+  out.r = select(lit, (kdr * 1.0f + ksr * specular) * Er * NoL, zero);
+  out.g = select(lit, (kdg * 1.0f + ksg * specular) * Eg * NoL, zero);
+  out.b = select(lit, (kdb * 1.0f + ksb * specular) * Eb * NoL, zero);
+  return out;
+}
+
+// Every group of the batch lit by `light`: with Add, its radiance added to rad where it is
+// not 0 (adding 0 where nothing is reflected: the same as not adding), else L, distance and out.
+template <BatchModel Model, bool Point, bool Add>
+static void light_groups(SampleBatch& b, const FlatLight& light, const SampleBatch::Exponents& e) {
+  const floats zero(0.0f);
+  for (size_t i = 0; i < b.size(); i += floats::size()) {
+    const GroupLight g = light_group<Model, Point>(b, i, light, e);
+    if (Add) {
+      const auto reflects = (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);
+      store(load(&b.rad_r[i]) + select(reflects, g.r, zero), &b.rad_r[i]);
+      store(load(&b.rad_g[i]) + select(reflects, g.g, zero), &b.rad_g[i]);
+      store(load(&b.rad_b[i]) + select(reflects, g.b, zero), &b.rad_b[i]);
+    } else {
+      store(g.Lx, &b.Lx[i]), store(g.Ly, &b.Ly[i]), store(g.Lz, &b.Lz[i]), store(g.distance, &b.distance[i]);
+      store(g.r, &b.out_r[i]), store(g.g, &b.out_g[i]), store(g.b, &b.out_b[i]);
     }
   }
 }
+
+template <bool Add>
+static void light_groups(SampleBatch& b, const ViewLight& light) {
+  const FlatLight flat(light);
+  const SampleBatch::Exponents& e = b.exponents();
+  const bool point = std::holds_alternative<PointLight>(light.model);
+  using M = BatchModel;
+  switch (b.model) {
+    case M::lambert:
+      return point ? light_groups<M::lambert, true, Add>(b, flat, e) : light_groups<M::lambert, false, Add>(b, flat, e);
+    case M::phong:
+      return point ? light_groups<M::phong, true, Add>(b, flat, e) : light_groups<M::phong, false, Add>(b, flat, e);
+    case M::blinn_phong:
+      return point ? light_groups<M::blinn_phong, true, Add>(b, flat, e)
+                   : light_groups<M::blinn_phong, false, Add>(b, flat, e);
+  }
+}
+
+void light_batch(SampleBatch& b, const ViewLight& light) { light_groups<false>(b, light); }
+
+void add_unshadowed_light(SampleBatch& b, const ViewLight& light) { light_groups<true>(b, light); }
 
 }  // namespace lumen

@@ -39,6 +39,9 @@ struct SampleBatch {
   std::vector<float> Lx, Ly, Lz, distance, out_r, out_g, out_b;
   std::vector<float> rad_r, rad_g, rad_b;  // the caller's: the radiance each sample has so far
 
+  // The arrays are kept a whole number of kLanes long, so that light_batch reads and writes
+  // whole groups of samples (the lanes past size() are never used).
+  static constexpr size_t kLanes = 16;
   size_t size() const { return count_; }
   // Room for up to `capacity` samples; empties the batch.
   void reset(size_t capacity);
@@ -57,15 +60,14 @@ struct SampleBatch {
   const Exponents& exponents();
 
  private:
-  friend void light_batch(SampleBatch& b, const ViewLight& light);
   std::array<std::vector<float>*, 25> surface_floats();
   size_t count_ = 0;
   std::optional<Exponents> exponents_;  // (forgotten when the samples change)
-  std::vector<float> E_r, E_g, E_b, NoL, lobe;
-  std::vector<double> base, power;
 };
 
 // Lights every sample of the batch with `light` (batchable(light)): fills L, distance and out.
 void light_batch(SampleBatch& b, const ViewLight& light);
+// The same without shadows: adds out to rad_r, rad_g, rad_b where it is not 0.
+void add_unshadowed_light(SampleBatch& b, const ViewLight& light);
 
 }  // namespace lumen

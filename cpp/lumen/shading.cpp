@@ -492,33 +492,27 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
         continue;
       }
       if (f.poll) (*f.poll)();
+      if (!shadowed) {
+        add_unshadowed_light(b, light);
+        continue;
+      }
       light_batch(b, light);
       float *rr = b.rad_r.data(), *rg = b.rad_g.data(), *rb = b.rad_b.data();
       const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();
-      const float* reached = nullptr;  // shadowed: tfar of each sample's ray, < 0 where it does not reach
-      if (shadowed) {
-        batch_shadow_rays(f, b, l, sc.batch_rays);
-        if (sc.recorded) record_batch_rays(sc.batch_rays, b.size(), *sc.recorded);
-        auto t0 = std::chrono::steady_clock::now();
-        f.tracer->trace(sc.batch_rays, b.size());
-        sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
-        for (size_t i = 0; i < b.size(); ++i) rays_traced += reflects(cr[i], cg[i], cb[i]);
-        reached = sc.batch_rays.tfar.data();
-      }
-      // (adding 0 where nothing is reflected or the light is occluded: the same as not adding;
-      // & and two loops, not && on a null `reached`, so that neither has a branch)
-      if (reached) {
+      batch_shadow_rays(f, b, l, sc.batch_rays);
+      if (sc.recorded) record_batch_rays(sc.batch_rays, b.size(), *sc.recorded);
+      auto t0 = std::chrono::steady_clock::now();
+      f.tracer->trace(sc.batch_rays, b.size());
+      sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+      for (size_t i = 0; i < b.size(); ++i) rays_traced += reflects(cr[i], cg[i], cb[i]);
+      // tfar of each sample's ray, < 0 where it does not reach the light (adding 0 where nothing
+      // is reflected or the light is occluded: the same as not adding; &, not &&, so that the
+      // loop has no branch)
+      const float* reached = sc.batch_rays.tfar.data();
 #pragma GCC ivdep
-        for (size_t i = 0; i < b.size(); ++i) {
-          const bool lit = reflects(cr[i], cg[i], cb[i]) & (reached[i] >= 0.0f);
-          rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
-        }
-      } else {
-#pragma GCC ivdep
-        for (size_t i = 0; i < b.size(); ++i) {
-          const bool lit = reflects(cr[i], cg[i], cb[i]);
-          rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
-        }
+      for (size_t i = 0; i < b.size(); ++i) {
+        const bool lit = reflects(cr[i], cg[i], cb[i]) & (reached[i] >= 0.0f);
+        rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
       }
     }
     for (size_t si = 0; si < count; ++si)

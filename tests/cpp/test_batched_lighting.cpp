@@ -1,4 +1,4 @@
-// batched_lighting.h: light_batch gives the same bits as the scalar path (ViewLight::sample,
+// batched_lighting.h: light_batch and add_unshadowed_light give the same bits as the scalar path (ViewLight::sample,
 // make_directions, Material::lobes and brdf, as shading.cpp's reflected() forms them) for every
 // batchable model and light, over random samples and the edge cases (a sample at the light,
 // N·L < 0, N·L = 0, L = -V, grazing light); and which materials and lights may be batched.
@@ -291,6 +291,10 @@ void check_batch(const NamedMaterial& nm, const std::vector<NamedLight>& lights,
     for (size_t i = 0; i < ss.size(); ++i)
       b.push(surface_at(uint32_t(i), ss[i].p, ss[i].n, ss[i].V, ss[i].kd, ss[i].ks), exponents ? (*exponents)[i] : nm.exponent, vec3(0.0f));
     ASSERT_EQ(b.size(), ss.size());
+    // add_unshadowed_light adds the same values to what the samples had (here 0.25 in each
+    // channel), where they are not 0.
+    for (size_t i = 0; i < ss.size(); ++i) b.rad_r[i] = b.rad_g[i] = b.rad_b[i] = 0.25f;
+    add_unshadowed_light(b, nl.light);
     light_batch(b, nl.light);
 
     const std::string where = nm.name + " / " + nl.name;
@@ -308,6 +312,10 @@ void check_batch(const NamedMaterial& nm, const std::vector<NamedLight>& lights,
       compare_bits(where, ss[i], "Ly", b.Ly[i], ls.L.y, geometry);
       compare_bits(where, ss[i], "Lz", b.Lz[i], ls.L.z, geometry);
       compare_bits(where, ss[i], "distance", b.distance[i], ls.distance, geometry);
+      const bool reflects = ref.x > 0.0f || ref.y > 0.0f || ref.z > 0.0f;
+      compare_bits(where, ss[i], "rad_r", b.rad_r[i], reflects ? 0.25f + ref.x : 0.25f, radiance);
+      compare_bits(where, ss[i], "rad_g", b.rad_g[i], reflects ? 0.25f + ref.y : 0.25f, radiance);
+      compare_bits(where, ss[i], "rad_b", b.rad_b[i], reflects ? 0.25f + ref.z : 0.25f, radiance);
       lit += ref.x > 0.0f || ref.y > 0.0f || ref.z > 0.0f;
       // A visible highlight: more than the diffuse part alone.
       const Lobes l = m.lobes(make_directions(ss[i].n, ls.L, ss[i].V));
