@@ -39,13 +39,16 @@ std::array<std::vector<float>*, 25> SampleBatch::surface_floats() {
 
 const SampleBatch::Exponents& SampleBatch::exponents() {
   if (exponents_) return *exponents_;
-  Exponents e;
+  // (integer arithmetic only, so that the loop is one of SIMD instructions)
   const int32_t first = count_ > 0 ? integer_n[0] : 0;
-  for (size_t i = 0; i < count_; ++i) {  // (&=, not &&: a loop without a branch)
-    e.largest = std::max(e.largest, integer_n[i]);
-    e.integer &= integer_n[i] >= 0;
-    e.uniform &= integer_n[i] == first;
+  int32_t largest = 0, smallest = first, differ = 0;
+  for (size_t i = 0; i < count_; ++i) {
+    largest = std::max(largest, integer_n[i]);
+    smallest = std::min(smallest, integer_n[i]);
+    differ |= integer_n[i] ^ first;
   }
+  Exponents e;
+  e.largest = largest, e.integer = smallest >= 0, e.uniform = differ == 0;
   return *(exponents_ = e);
 }
 

@@ -157,15 +157,22 @@ double narrowest_width_px(const std::vector<ScreenFootprint>& objects) {
   return narrowest;
 }
 
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, bool batched_lights,
-                           float budget, std::string& choice) {
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, float budget,
+                           std::string& choice) {
   const Object& object = scene.objects[o];
   if (object.shading) {
     choice = "its own shading mode";
     return *object.shading;
   }
-  // Gouraud is within the budget only on triangles below a pixel whose normals turn little under
-  // the material's highlight; and it saves time only where a vertex is lit for many samples.
+  // Gouraud shading is within the budget only on triangles below a pixel (the light's direction
+  // turns little across each) whose normals turn little under the material's highlight:
+  // (n + 1)·θ²/8 of the widest angle θ between a triangle's vertex normals. Even there it does not
+  // pay in lumen: on the Stanford bunny at 128² (sub-pixel triangles, Lambert), under a point, a
+  // spot and an area light, 1 to 16 spp, with and without shadows, it took 0.92 to 3.0 times
+  // Phong's time for up to 1.5 times its error (bench/README.md, eleventh session; the atlas's
+  // shading charts: Gouraud never on the Pareto front). Per-pixel lighting runs in SIMD batches,
+  // and the shadow rays, where most of the time goes, are traced per sample in both modes. So the
+  // budget shades per pixel, and reports the bound.
   const Material& m = scene.materials[size_t(object.material)];
   const float n = std::max(1.0f, specular_exponent(m));
   float least_cos = 1.0f;  // of the largest angle between the vertex normals of one triangle
@@ -176,15 +183,13 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
       least_cos = std::min(least_cos, std::clamp(glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]), -1.0f, 1.0f));
   }
   const float widest = std::acos(least_cos);  // [rad] (acos falls: the widest angle is the least cosine's)
-  const double triangles = double(end - first), vertices = 0.5 * triangles;
+  const double triangles = double(end - first);
   const float error = (n + 1.0f) * widest * widest / 8.0f;
-  const bool accurate = error <= budget && pixels <= triangles;  // sub-pixel triangles
-  const bool cheaper = !batched_lights && vertices < 0.25 * pixels;
-  const bool gouraud = accurate && cheaper;
-  choice = std::string(gouraud ? "Gouraud" : "Phong") +
-           format(" shading (%.3g triangles over %.3g pixels; Gouraud's normal error bound %.3g)", triangles, pixels,
-                  error);
-  return gouraud ? ShadingMode::gouraud : ShadingMode::phong;
+  const bool gouraud_accurate = error <= budget && pixels <= triangles;
+  choice = format("Phong shading (%.3g triangles over %.3g pixels; Gouraud's normal error bound %.3g", triangles,
+                  pixels, error) +
+           (gouraud_accurate ? ": within the budget, but no faster)" : ")");
+  return ShadingMode::phong;
 }
 
 static double relative_rmse(const PixelBuffer& a, const PixelBuffer& ref) {

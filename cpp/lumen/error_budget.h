@@ -80,10 +80,11 @@ std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float foca
 // a wire: its width); infinity without one. Below 2 px, pixel centres alone may miss it.
 double narrowest_width_px(const std::vector<ScreenFootprint>& objects);
 
-// The shading mode of object o under the budget (its own mode when it gives one); `pixels`: the
-// area its triangles cover on screen (ScreenFootprint::area).
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, bool batched_lights,
-                           float budget, std::string& choice);
+// The shading mode of object o under the budget (its own mode when it gives one: else per pixel,
+// Phong's, with Gouraud's error bound reported); `pixels`: the area its triangles cover on screen
+// (ScreenFootprint::area).
+ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, float budget,
+                           std::string& choice);
 
 // Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and
 // 16 samples, each pixel's spread over √2 of the frame's pixels per axis (pixels √2 times the

@@ -205,7 +205,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   shading.scene = &scene;
   shading.geometry = &geometry;
   shading.raster = &raster;
-  bool any_shadows = false, any_batched = false;
+  bool any_shadows = false;
   const bool occluders = !budget || anything_can_occlude(scene);
   for (const Light& l : scene.lights) {
     const size_t index = shading.lights.size();
@@ -237,7 +237,6 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
                                   rs.one_light_pattern ? 1 : AreaLight::kPatternSets);
     }
     any_shadows = any_shadows || l.casts_shadows;
-    any_batched = any_batched || batchable(shading.lights.back());
   }
   const std::vector<ScreenFootprint> footprints =
       budget ? screen_footprints(geometry, xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height)))
@@ -246,7 +245,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     ShadingMode mode = scene.objects[o].shading.value_or(rs.shading);
     if (budget && scene.objects[o].emitter_light < 0) {  // (a light's own surface is not lit)
       std::string choice;
-      mode = choose_shading(scene, geometry, o, footprints[o].area, any_batched, rs.target_error, choice);
+      mode = choose_shading(scene, geometry, o, footprints[o].area, rs.target_error, choice);
       choices.push_back(scene.objects[o].where + ": " + choice);
     }
     shading.object_shading.push_back(mode);
