@@ -3,12 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <limits>
-// (GCC 12's AVX-512 intrinsics warn of the undefined value they start from: its bug 105593)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <experimental/simd>
-#pragma GCC diagnostic pop
+
+#include "simd.h"
 
 namespace lumen {
 
@@ -55,7 +51,7 @@ const SampleBatch::Exponents& SampleBatch::exponents() {
 void SampleBatch::reset(size_t capacity) {
   count_ = 0;
   exponents_.reset();
-  capacity = (capacity + kLanes - 1) / kLanes * kLanes;
+  capacity = (capacity + kLanes - 1) / kLanes * kLanes + kLanes;  // (a group may start at any sample)
   if (sample.size() >= capacity) return;
   for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
   integer_n.resize(capacity);
@@ -71,8 +67,9 @@ size_t SampleBatch::extend(size_t count) {
   return first;
 }
 
-void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start) {
+void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start, rgb radiance) {
   const size_t i = extend(1);
+  rad_r[i] = radiance.x, rad_g[i] = radiance.y, rad_b[i] = radiance.z;
   sample[i] = s.sample, triangle[i] = s.triangle, material[i] = s.material;
   bx[i] = s.b.x, by[i] = s.b.y, bz[i] = s.b.z;
   px[i] = s.p.x, py[i] = s.p.y, pz[i] = s.p.z;
@@ -94,6 +91,7 @@ void SampleBatch::keep_only(const uint32_t* keep) {
     for (auto* v : {&sample, &triangle, &material}) (*v)[out] = (*v)[i];
     for (auto* v : surface_floats()) (*v)[out] = (*v)[i];
     integer_n[out] = integer_n[i];
+    for (auto* v : {&rad_r, &rad_g, &rad_b}) (*v)[out] = (*v)[i];
     ++out;
   }
   count_ = out;
@@ -115,23 +113,11 @@ SurfaceSample SampleBatch::surface(size_t i) const {
   return s;
 }
 
-// The samples in groups of the machine's SIMD width (16 floats with AVX-512, 8 with AVX2), each
-// group lit in registers from the light to the radiance it reflects. The operations are the
-// scalar ones, lane by lane (a SIMD square root or division rounds as the scalar one does).
-namespace stdx = std::experimental;
-using floats = stdx::native_simd<float>;
-using doubles = stdx::rebind_simd_t<double, floats>;
-using int32s = stdx::rebind_simd_t<int32_t, floats>;
-static_assert(SampleBatch::kLanes % floats::size() == 0, "a batch pads its arrays to whole groups");
+// The samples in groups of the machine's SIMD width (simd.h), each group lit in registers from
+// the light to the radiance it reflects.
+using namespace simd;
+static_assert(SampleBatch::kLanes % kWidth == 0, "a batch pads its arrays to whole groups");
 
-[[gnu::always_inline]] static inline floats load(const float* p) { return floats(p, stdx::element_aligned); }
-[[gnu::always_inline]] static inline void store(const floats& v, float* p) { v.copy_to(p, stdx::element_aligned); }
-// c ? a : b, lane by lane.
-[[gnu::always_inline]] static inline floats select(const floats::mask_type& c, const floats& a, const floats& b) {
-  floats r = b;
-  stdx::where(c, r) = a;
-  return r;
-}
 // glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
 [[gnu::always_inline]] static inline floats clamp01(const floats& x) {
   const floats lo = select(x < 0.0f, floats(0.0f), x);
@@ -167,9 +153,9 @@ struct FlatLight {
 // lobe^n (power.h): squaring in double, every sample through the bits of its n.
 [[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e, const floats& lobe) {
   if (!e.integer) {  // some n is not an integer: std::pow, sample by sample
-    alignas(64) float out[floats::size()];
+    alignas(64) float out[kWidth];
     store(lobe, out);
-    for (size_t j = 0; j < floats::size() && i + j < b.size(); ++j) out[j] = power(out[j], b.n[i + j]);
+    for (size_t j = 0; j < kWidth && i + j < b.size(); ++j) out[j] = power(out[j], b.n[i + j]);
     return load(out);
   }
   doubles base = stdx::static_simd_cast<doubles>(lobe), pw = 1.0;
@@ -190,7 +176,7 @@ struct FlatLight {
   return stdx::static_simd_cast<floats>(pw);
 }
 
-// Light `light` at the samples [i, i + floats::size()) of the batch: the formulas of light.h,
+// Light `light` at the samples [i, i + kWidth) of the batch: the formulas of light.h,
 // lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h, as Material::brdf and
 // reflected() form them.
 template <BatchModel Model, bool Point>
@@ -252,7 +238,7 @@ template <BatchModel Model, bool Point>
 template <BatchModel Model, bool Point, bool Add>
 static void light_groups(SampleBatch& b, const FlatLight& light, const SampleBatch::Exponents& e) {
   const floats zero(0.0f);
-  for (size_t i = 0; i < b.size(); i += floats::size()) {
+  for (size_t i = 0; i < b.size(); i += kWidth) {
     const GroupLight g = light_group<Model, Point>(b, i, light, e);
     if (Add) {
       const auto reflects = (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);

@@ -37,15 +37,17 @@ struct SampleBatch {
   // The last light_batch: what the light gives each sample (L, distance, as in LightSample)
   // and f·max(0, N·L)·E⊥, the unshadowed radiance it reflects (0 where the light is behind).
   std::vector<float> Lx, Ly, Lz, distance, out_r, out_g, out_b;
-  std::vector<float> rad_r, rad_g, rad_b;  // the caller's: the radiance each sample has so far
+  std::vector<float> rad_r, rad_g, rad_b;  // the radiance each sample has so far (its emission and ambient first)
 
-  // The arrays are kept a whole number of kLanes long, so that light_batch reads and writes
-  // whole groups of samples (the lanes past size() are never used).
+  // The arrays are kept a whole number of kLanes long, and kLanes longer than asked, so that
+  // groups of samples are read and written whole from any sample (simd.h; the lanes past size()
+  // are never used).
   static constexpr size_t kLanes = 16;
   size_t size() const { return count_; }
   // Room for up to `capacity` samples; empties the batch.
   void reset(size_t capacity);
-  void push(const SurfaceSample& s, float exponent, vec3 start);
+  // A sample with its material's exponent, where its shadow rays start, and its radiance so far.
+  void push(const SurfaceSample& s, float exponent, vec3 start, rgb radiance = rgb(0.0f));
   // Appends `count` samples that the caller fills in place; returns the first one's index.
   size_t extend(size_t count);
   // Keeps the samples whose keep[i] is set, in order.

@@ -370,16 +370,12 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     const SurfaceSample& s = sc.surfaces[si];
     if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);
   }
+  // The batched samples start with their material's emission and ambient (reconstruct_tile); a
+  // textured one's, with its texel's kd where ka follows it, is found here.
   for (SampleBatch& b : sc.batches) {
-    const rgb* base = f.material_base.data();
+    if (!f.textured_batch) break;
     const uint32_t* material = b.material.data();
-#pragma GCC ivdep
-    for (size_t i = 0; i < b.size(); ++i) {
-      const rgb c = base[material[i]];
-      b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
-    }
-    if (!f.textured_batch) continue;
-    for (size_t i = 0; i < b.size(); ++i)  // (a texel's kd, where ka follows it)
+    for (size_t i = 0; i < b.size(); ++i)
       if (f.scene->materials[material[i]].textured()) {
         const rgb c = emission_and_ambient(f, material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
         b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;

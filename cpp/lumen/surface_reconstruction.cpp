@@ -6,6 +6,7 @@
 
 #include "ray_offset.h"
 #include "shading.h"
+#include "simd.h"
 
 namespace lumen {
 
@@ -80,7 +81,7 @@ static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
   for (int k = 0; k < 3; ++k) {
     r.inv_w[k] = rt.inv_w[k];
     for (int c = 0; c < 3; ++c) r.p[3 * k + c] = p[k][c], r.n[3 * k + c] = n[k][c];
-    r.ng[k] = face.ng[k], r.kd[k] = m.kd[k], r.ks[k] = m.ks[k];
+    r.ng[k] = face.ng[k], r.kd[k] = m.kd[k], r.ks[k] = m.ks[k], r.base[k] = f.material_base[face.material][k];
   }
   r.order = rt.clipped == kNoTriangle ? VertexOrder::same : rt.clipped == kSwappedVertices ? VertexOrder::swapped : VertexOrder::piece;
   for (int k = 0; k < 9; ++k)
@@ -139,95 +140,93 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
 }
 
 // reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
-// geometric normal: not a sliver), operation for operation, as a structure-of-arrays loop.
-// Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
-// shadow_ray_start(). Returns whether every sample is kept (none on the back of a one-sided face).
+// geometric normal: not a sliver), operation for operation, in groups of SIMD lanes (simd.h);
+// each sample starts with the face's emission and ambient. Order: how the raster triangle's
+// vertices map to the face's; Shadows: whether to find shadow_ray_start(). Returns whether every
+// sample is kept (none on the back of a one-sided face).
 template <VertexOrder Order, bool Shadows>
-static bool reconstruct_face(const FaceRecord& face, const uint32_t* sample_of, size_t count,
+static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
-  const FaceRecord F = face;  // a local copy: its fields stay in registers across the loop
-  uint32_t all = 1;
+  using namespace simd;
+  bool all = true;
   const size_t first = out.extend(count);
   const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
-  float *bx = out.bx.data() + first, *by = out.by.data() + first, *bz = out.bz.data() + first;
-  float *px = out.px.data() + first, *py = out.py.data() + first, *pz = out.pz.data() + first;
-  float *nx = out.nx.data() + first, *ny = out.ny.data() + first, *nz = out.nz.data() + first;
-  float *gx = out.gx.data() + first, *gy = out.gy.data() + first, *gz = out.gz.data() + first;
-  float *vx = out.vx.data() + first, *vy = out.vy.data() + first, *vz = out.vz.data() + first;
-  float *kdr = out.kd_r.data() + first, *kdg = out.kd_g.data() + first, *kdb = out.kd_b.data() + first;
-  float *ksr = out.ks_r.data() + first, *ksg = out.ks_g.data() + first, *ksb = out.ks_b.data() + first;
-  float* exponent = out.n.data() + first;
-  float *sx0 = out.start_x.data() + first, *sy0 = out.start_y.data() + first, *sz0 = out.start_z.data() + first;
-  int32_t* integer_n = out.integer_n.data() + first;
-  uint32_t *sample = out.sample.data() + first, *triangle = out.triangle.data() + first,
-           *material = out.material.data() + first;
-#pragma GCC ivdep
-  for (size_t i = 0; i < count; ++i) {
-    const uint32_t k = sample_of[i];
-    const double x = sx[k], y = sy[k];
+  for (size_t i = 0; i < count; i += kWidth) {
+    const size_t lanes = std::min(kWidth, count - i), at = first + i;
+    // (the lanes past the face's samples repeat its first: they are written, never read)
+    const uint32s k([&](auto j) { return sample_of[i + (size_t(j) < lanes ? size_t(j) : 0)]; });
+    const doubles x([&](auto j) { return sx[k[j]]; }), y([&](auto j) { return sy[k[j]]; });
     // surface_barycentrics()
-    const double w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
-    const double w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
-    const double w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
-    const double inv = 1.0 / (w0 + w1 + w2);
-    const float s0 = float(w0 * inv), s1 = float(w1 * inv), s2 = float(w2 * inv);
+    const doubles w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
+    const doubles w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
+    const doubles w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
+    const doubles inv = 1.0 / (w0 + w1 + w2);
+    const floats s0 = stdx::static_simd_cast<floats>(w0 * inv), s1 = stdx::static_simd_cast<floats>(w1 * inv),
+                 s2 = stdx::static_simd_cast<floats>(w2 * inv);
     // RasterSetup::original_barycentrics(); in a clipped piece, Σ s_i (barycentrics of piece
     // vertex i in the triangle)
-    constexpr bool piece = Order == VertexOrder::piece, swapped = Order == VertexOrder::swapped;
-    const float b0 = piece ? s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6] : s0;
-    const float b1 = piece ? s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7] : swapped ? s2 : s1;
-    const float b2 = piece ? s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8] : swapped ? s1 : s2;
+    constexpr bool swapped = Order == VertexOrder::swapped;
+    floats b0 = s0, b1 = swapped ? s2 : s1, b2 = swapped ? s1 : s2;
+    if (Order == VertexOrder::piece) {
+      b0 = s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6];
+      b1 = s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7];
+      b2 = s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8];
+    }
     // p, V = normalize(-p) (glm: v · 1/sqrt(v·v))
-    const float p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
-    const float p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
-    const float p2 = b0 * F.p[2] + b1 * F.p[5] + b2 * F.p[8];
-    const float q0 = -p0, q1 = -p1, q2 = -p2;
-    const float inv_v = 1.0f / std::sqrt(q0 * q0 + q1 * q1 + q2 * q2);
-    const float v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
-    float g0 = F.ng[0], g1 = F.ng[1], g2 = F.ng[2];
-    const bool front = g0 * v0 + g1 * v1 + g2 * v2 >= 0.0f;
-    const uint32_t kept = front | F.two_sided;
-    keep[first + i] = kept;
-    all &= kept;
+    const floats p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
+    const floats p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
+    const floats p2 = b0 * F.p[2] + b1 * F.p[5] + b2 * F.p[8];
+    const floats q0 = -p0, q1 = -p1, q2 = -p2;
+    const floats inv_v = 1.0f / stdx::sqrt(q0 * q0 + q1 * q1 + q2 * q2);
+    const floats v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
+    const mask front = F.ng[0] * v0 + F.ng[1] * v1 + F.ng[2] * v2 >= 0.0f;
+    const mask kept = front || mask(F.two_sided != 0);
+    store_as(stdx::static_simd_cast<uint32s>(select(kept, floats(1.0f), floats(0.0f))), keep + at);
+    all = all && stdx::all_of(kept || !first_lanes(lanes));
     // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
-    const float m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
-    const float m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
-    const float m2 = b0 * F.n[2] + b1 * F.n[5] + b2 * F.n[8];
-    const float len = std::sqrt(m0 * m0 + m1 * m1 + m2 * m2);
-    const bool smooth = len > 1e-12f;
-    const float inv_len = 1.0f / len;
-    float n0 = smooth ? m0 * inv_len : g0, n1 = smooth ? m1 * inv_len : g1, n2 = smooth ? m2 * inv_len : g2;
+    const floats m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
+    const floats m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
+    const floats m2 = b0 * F.n[2] + b1 * F.n[5] + b2 * F.n[8];
+    const floats len = stdx::sqrt(m0 * m0 + m1 * m1 + m2 * m2);
+    const mask smooth = len > 1e-12f;
+    const floats inv_len = 1.0f / len;
+    floats n0 = select(smooth, m0 * inv_len, F.ng[0]), n1 = select(smooth, m1 * inv_len, F.ng[1]),
+           n2 = select(smooth, m2 * inv_len, F.ng[2]);
     // both normals on the eye's side
-    g0 = front ? g0 : -g0, g1 = front ? g1 : -g1, g2 = front ? g2 : -g2;
-    const bool flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
-    n0 = flip ? -n0 : n0, n1 = flip ? -n1 : n1, n2 = flip ? -n2 : n2;
+    const floats g0 = select(front, F.ng[0], -F.ng[0]), g1 = select(front, F.ng[1], -F.ng[1]),
+                 g2 = select(front, F.ng[2], -F.ng[2]);
+    const mask flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
+    n0 = select(flip, -n0, n0), n1 = select(flip, -n1, n1), n2 = select(flip, -n2, n2);
     if (Shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
-      const float b[3] = {b0, b1, b2};
-      float l0 = p0, l1 = p1, l2 = p2;
+      const floats b[3] = {b0, b1, b2};
+      floats l0 = p0, l1 = p1, l2 = p2;
       for (int v = 0; v < 3; ++v) {
         const float* N = F.n + 3 * v;
         const float* P = F.p + 3 * v;
-        const bool away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
-        const float u0 = away ? -N[0] : N[0], u1 = away ? -N[1] : N[1], u2 = away ? -N[2] : N[2];
-        const float d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
-        const float k = b[v] * d;
-        const bool lift = d < 0.0f;
-        l0 = lift ? l0 - k * u0 : l0, l1 = lift ? l1 - k * u1 : l1, l2 = lift ? l2 - k * u2 : l2;
+        const mask away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
+        const floats u0 = select(away, -N[0], N[0]), u1 = select(away, -N[1], N[1]), u2 = select(away, -N[2], N[2]);
+        const floats d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
+        const floats lift_by = b[v] * d;
+        const mask lift = d < 0.0f;
+        l0 = select(lift, l0 - lift_by * u0, l0), l1 = select(lift, l1 - lift_by * u1, l1),
+        l2 = select(lift, l2 - lift_by * u2, l2);
       }
-      sx0[i] = l0, sy0[i] = l1, sz0[i] = l2;
+      store(l0, &out.start_x[at]), store(l1, &out.start_y[at]), store(l2, &out.start_z[at]);
     }
-    bx[i] = b0, by[i] = b1, bz[i] = b2;
-    px[i] = p0, py[i] = p1, pz[i] = p2;
-    vx[i] = v0, vy[i] = v1, vz[i] = v2;
-    nx[i] = n0, ny[i] = n1, nz[i] = n2;
-    gx[i] = g0, gy[i] = g1, gz[i] = g2;
-    kdr[i] = F.kd[0], kdg[i] = F.kd[1], kdb[i] = F.kd[2];
-    ksr[i] = F.ks[0], ksg[i] = F.ks[1], ksb[i] = F.ks[2];
-    exponent[i] = F.exponent;
-    integer_n[i] = F.integer_n;
-    sample[i] = k, triangle[i] = F.triangle, material[i] = F.material;
+    store(b0, &out.bx[at]), store(b1, &out.by[at]), store(b2, &out.bz[at]);
+    store(p0, &out.px[at]), store(p1, &out.py[at]), store(p2, &out.pz[at]);
+    store(v0, &out.vx[at]), store(v1, &out.vy[at]), store(v2, &out.vz[at]);
+    store(n0, &out.nx[at]), store(n1, &out.ny[at]), store(n2, &out.nz[at]);
+    store(g0, &out.gx[at]), store(g1, &out.gy[at]), store(g2, &out.gz[at]);
+    store(F.kd[0], &out.kd_r[at]), store(F.kd[1], &out.kd_g[at]), store(F.kd[2], &out.kd_b[at]);
+    store(F.ks[0], &out.ks_r[at]), store(F.ks[1], &out.ks_g[at]), store(F.ks[2], &out.ks_b[at]);
+    store(F.base[0], &out.rad_r[at]), store(F.base[1], &out.rad_g[at]), store(F.base[2], &out.rad_b[at]);
+    store(F.exponent, &out.n[at]);
+    store_as(int32s(F.integer_n), &out.integer_n[at]);
+    store_as(k, &out.sample[at]), store_as(uint32s(F.triangle), &out.triangle[at]);
+    store_as(uint32s(F.material), &out.material[at]);
   }
-  return all != 0;
+  return all;
 }
 
 // If the n samples ids[0, n) are all on triangle `id`, writes their indices k0, k0 + 1, ... to
@@ -340,7 +339,8 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
       reconstruct(f, vis, visible[j], face, out);
       if (out.batched)
         batches[size_t(*f.material_batch[out.material])].push(
-            out, f.material_exponent[out.material], shadows ? shadow_ray_start(g, out) : out.p);
+            out, f.material_exponent[out.material], shadows ? shadow_ray_start(g, out) : out.p,
+            f.material_base[out.material]);
       else
         ++count;
     }
@@ -360,7 +360,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     sc.fill[run.record] += run.count;
   }
   for (size_t m = 0; m < 3; ++m) {
-    sc.keep[m].resize(max_samples);
+    sc.keep[m].resize(max_samples + simd::kMaxWidth);  // (whole groups)
     std::fill(sc.keep[m].begin(), sc.keep[m].begin() + batches[m].size(), 1u);
   }
   size_t first[3];

@@ -33,6 +33,7 @@ struct FaceRecord {
   float piece[9];           // a clipped piece: its vertices' barycentrics in the triangle
   float p[9], n[9], ng[3];  // vertices' positions and normals, unit geometric normal
   float kd[3], ks[3], exponent;
+  float base[3];  // its emission and ambient (FrameShading::material_base), each sample's start
   VertexOrder order;
   int32_t integer_n, two_sided, model;  // model: its BatchModel
   uint32_t triangle, material;
