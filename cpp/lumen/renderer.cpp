@@ -623,8 +623,16 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   // measured by a pass. Else, and with sampled lights, the measuring passes below.
   FramePart probe;
   bool probed = false;
+  Scene one;          // the one-sample frame's scene, when probed
+  bool finer = false;  // its visible triangles outnumber its pixels
+  // Its error at one sample a pixel from second differences over it, the emitters' outlines'
+  // against the image's level at least (one_sample_error, emitter_outline_error).
+  auto at_one = [&](const SecondDifferences& d) {
+    const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, d.mean_square());
+    return std::max({one_sample_error(d, finer), emitters.spheres, emitters.polygons});
+  };
   if (!sampled_lights && scene.render.width >= 16 && scene.render.height >= 16) {  // (a smaller one: too few differences)
-    Scene one = chosen;
+    one = chosen;
     one.render.spp = 1;
     one.render.target_error = lights;  // (as the frame below takes it)
     auto render_probe = [&] {
@@ -650,12 +658,8 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       }
     }
     pixels = float(std::sqrt(std::max(0.0, double(rest) * rest - spheres_error * spheres_error - dim * dim)));
-    const bool finer = double(frame_stats.raster_triangles) >= double(one.render.width) * one.render.height;
+    finer = double(frame_stats.raster_triangles) >= double(one.render.width) * one.render.height;
     // (the emitters' outlines against the image's level: the probe's, then the whole frame's)
-    auto at_one = [&](const SecondDifferences& d) {
-      const EmitterOutlines emitters = emitter_outline_error(chosen, transforms, d.mean_square());
-      return std::max({one_sample_error(d, finer), emitters.spheres, emitters.polygons});
-    };
     const double probe_error = at_one(probe.probe_sums());
     over_budget = versus_budget("the one-sample probe's second differences put its error at", probe_error, pixels);
     // Not judged by itself: a frame with an object under 2 px wide (which every pixel centre may
@@ -705,6 +709,26 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
+  }
+  // The passes' frames, at a quarter of the resolution, have denser edges than the frame: their
+  // curve ran up to 1.7 times the truth (cornell.json at 192²: e₁ 0.0363 for 0.0221, e₄ 0.0158 for
+  // 0.0108; 24 samples where 16 do). Where they ask for 16 samples or more, the whole one-sample
+  // frame (completed if only probed: a sixteenth of those samples' time, or less) caps the curve
+  // with its own estimate, the truth or over it in every case measured (exact on noise-like
+  // detail, 1.15 to 2.8 times it on the scenes' frames): scaled down to it, the same rate.
+  // (From 8 samples on, the frame cost the meshes' renders 15-30% where its estimate was the
+  // higher, as on most frames of curved surfaces.)
+  if (probed && probe.narrowest_px >= 2.0 && fewest_samples(aliasing, pixels) >= 16) {
+    if (frame.pixels.empty()) frame = complete_frame(one, probe, frame_stats, monotone, choices);
+    const SecondDifferences all = probe.frame_sums();
+    const double own = at_one(all);
+    if (all.i2 > 0.0 && own < aliasing.e1) {
+      const double scale = own / aliasing.e1;
+      aliasing.e1 *= scale, aliasing.e4 *= scale;
+      char note[120];
+      std::snprintf(note, sizeof note, "; the curve scaled by %.3g to the one-sample frame's own estimate, %.3g", scale, own);
+      over_budget += note;
+    }
   }
   // The whole one-sample frame has its own estimate, e_d √2 over on edges and exact on detail as
   // uncorrelated as noise, which passes of a few hundred pixels can read low (the Stanford bunny

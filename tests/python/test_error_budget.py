@@ -293,6 +293,25 @@ def test_one_sample_a_pixel_is_chosen_from_the_frame_itself():
     assert np.isfinite(img).all() and "second differences" not in " ".join(report["choices"])
 
 
+def test_the_passes_curve_is_capped_by_the_one_sample_frames_own_estimate():
+    """The measuring passes, at a quarter of the resolution, overestimate the aliasing of a room of
+    axis-aligned edges (scenes/cornell.json at 192²: e₁ 0.036 for 0.022, 24 samples a pixel where
+    16 meet 0.003): where they ask for 16 or more, the whole one-sample frame's own estimate scales
+    their curve down. The budget still holds against a 256-sample reference, with fewer samples."""
+    doc = scene_doc("cornell.json")
+    scene = lumen_cpp.load_scene(doc, base_dir=SCENES)
+    size = {"width": 192, "height": 192}
+    ref = lumen_cpp.render(scene, spp=256, seed=0, **size)
+    img, report = lumen_cpp.render(lumen_cpp.load_scene(with_budget(doc, 0.003), base_dir=SCENES), report=True,
+                                   seed=1, **size)
+    line = next(c for c in report["choices"] if c.startswith("render.spp: "))
+    assert "the curve scaled by" in line and "to the one-sample frame's own estimate" in line, line
+    scale = float(line.split("the curve scaled by ")[1].split()[0])
+    assert 0.5 < scale < 1.0, line
+    assert relative_rmse(img, ref) <= 0.003, line
+    assert chosen(report, "render.spp") < 24, line  # (the passes alone: 24)
+
+
 def _speck(width: int, radius: float) -> dict:
     """An emitting sphere `radius` across at the centre of a black frame, off every pixel centre."""
     return {"camera": {"eye": [0, 0, 4], "target": [0, 0, 0], "fov_deg": 40},
