@@ -2,8 +2,9 @@
 // lights on the Lambert, Phong and Blinn-Phong models in RGB (no Fresnel term), shaded at the
 // sample. The formulas are those of light.h, lights/attenuation.h and
 // materials/{lambert,phong,blinn_phong}.h, operation for operation, so the result is the same to
-// the bit (tests/cpp/test_batched_lighting.cpp), but laid out as structure-of-arrays loops that
-// the compiler turns into SIMD (8 or 16 samples per instruction with AVX2 or AVX-512).
+// the bit (tests/cpp/test_batched_lighting.cpp), but on structure-of-arrays samples lit a SIMD
+// group at a time (simd.h: 16 samples with AVX-512, 8 with AVX2), from the light to the radiance
+// each reflects in registers.
 #pragma once
 #include <array>
 #include <optional>

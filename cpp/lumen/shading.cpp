@@ -372,15 +372,12 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   }
   // The batched samples start with their material's emission and ambient (reconstruct_tile); a
   // textured one's, with its texel's kd where ka follows it, is found here.
-  for (SampleBatch& b : sc.batches) {
-    if (!f.textured_batch) break;
-    const uint32_t* material = b.material.data();
-    for (size_t i = 0; i < b.size(); ++i)
-      if (f.scene->materials[material[i]].textured()) {
-        const rgb c = emission_and_ambient(f, material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
+  for (SampleBatch& b : sc.batches)
+    for (size_t i = 0; f.textured_batch && i < b.size(); ++i)
+      if (f.scene->materials[b.material[i]].textured()) {
+        const rgb c = emission_and_ambient(f, b.material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
         b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
       }
-  }
 
   // FrameShading::measure_lights: what each light adds to the samples' radiance (before fog,
   // which can only dim it), squared and summed: the radiance kept before the light, compared after.

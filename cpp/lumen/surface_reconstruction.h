@@ -7,8 +7,8 @@
 // Rendering (4th ed.), 23.1.1.
 //
 // The samples of the batched models (batched_lighting.h) on untextured faces, most
-// samples of most scenes, are reconstructed in structure-of-arrays loops that the compiler turns
-// into SIMD; the others one by one. Both compute the same operations in the same order, so a
+// samples of most scenes, are reconstructed face by face in groups of SIMD lanes (simd.h) into
+// structure-of-arrays batches; the others one by one. Both compute the same operations in the same order, so a
 // sample's surface does not depend on the path it took.
 #pragma once
 #include <cstdint>
