@@ -16,29 +16,45 @@
 namespace lumen::simd {
 
 namespace stdx = std::experimental;
+// A group of W floats in the machine's registers (W = 4: SSE's width, however wide the machine).
+template <size_t W>
+using floats_of = stdx::simd<float, stdx::simd_abi::deduce_t<float, W>>;
 using floats = stdx::native_simd<float>;
-using doubles = stdx::rebind_simd_t<double, floats>;
-using int32s = stdx::rebind_simd_t<int32_t, floats>;
-using uint32s = stdx::rebind_simd_t<uint32_t, floats>;
+template <class F>
+using doubles_for = stdx::rebind_simd_t<double, F>;  // as many doubles as F has floats
+template <class F>
+using int32s_for = stdx::rebind_simd_t<int32_t, F>;
+template <class F>
+using uint32s_for = stdx::rebind_simd_t<uint32_t, F>;
+using doubles = doubles_for<floats>;
+using int32s = int32s_for<floats>;
+using uint32s = uint32s_for<floats>;
 using mask = floats::mask_type;
 inline constexpr size_t kWidth = floats::size();
 // The most lanes any build uses: arrays padded to it hold whole groups.
 inline constexpr size_t kMaxWidth = 16;
 static_assert(kMaxWidth % kWidth == 0, "groups fit a padding of kMaxWidth");
 
-[[gnu::always_inline]] inline floats load(const float* p) { return floats(p, stdx::element_aligned); }
-[[gnu::always_inline]] inline void store(const floats& v, float* p) { v.copy_to(p, stdx::element_aligned); }
+template <class F = floats>
+[[gnu::always_inline]] inline F load(const float* p) { return F(p, stdx::element_aligned); }
 template <class V, class T>
-[[gnu::always_inline]] inline void store_as(const V& v, T* p) { v.copy_to(p, stdx::element_aligned); }
+[[gnu::always_inline]] inline void store(const V& v, T* p) { v.copy_to(p, stdx::element_aligned); }
+template <class T>
+struct same_as {  // (a parameter of this type is not deduced: a float converts to a group)
+  using type = T;
+};
 // c ? a : b, lane by lane.
-[[gnu::always_inline]] inline floats select(const mask& c, const floats& a, const floats& b) {
-  floats r = b;
+template <class T, class Abi, class F = stdx::simd<T, Abi>>
+[[gnu::always_inline]] inline F select(const stdx::simd_mask<T, Abi>& c, const typename same_as<F>::type& a,
+                                       const typename same_as<F>::type& b) {
+  F r = b;
   stdx::where(c, r) = a;
   return r;
 }
 // The lanes below `lanes` (a group's valid ones at the end of an array).
-[[gnu::always_inline]] inline mask first_lanes(size_t lanes) {
-  const floats index([](auto j) { return float(size_t(j)); });
+template <class F = floats>
+[[gnu::always_inline]] inline typename F::mask_type first_lanes(size_t lanes) {
+  const F index([](auto j) { return float(size_t(j)); });
   return index < float(lanes);
 }
 

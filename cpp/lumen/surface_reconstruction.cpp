@@ -144,10 +144,15 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
 // each sample starts with the face's emission and ambient. Order: how the raster triangle's
 // vertices map to the face's; Shadows: whether to find shadow_ray_start(). Returns whether every
 // sample is kept (none on the back of a one-sided face).
-template <VertexOrder Order, bool Shadows>
+template <class floats, VertexOrder Order, bool Shadows>
 static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   using namespace simd;
+  using doubles = doubles_for<floats>;
+  using int32s = int32s_for<floats>;
+  using uint32s = uint32s_for<floats>;
+  using mask = typename floats::mask_type;
+  constexpr size_t kWidth = floats::size();
   bool all = true;
   const size_t first = out.extend(count);
   const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
@@ -181,8 +186,8 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
     const floats v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
     const mask front = F.ng[0] * v0 + F.ng[1] * v1 + F.ng[2] * v2 >= 0.0f;
     const mask kept = front || mask(F.two_sided != 0);
-    store_as(stdx::static_simd_cast<uint32s>(select(kept, floats(1.0f), floats(0.0f))), keep + at);
-    all = all && stdx::all_of(kept || !first_lanes(lanes));
+    store(stdx::static_simd_cast<uint32s>(select(kept, 1.0f, 0.0f)), keep + at);
+    all = all && stdx::all_of(kept || !first_lanes<floats>(lanes));
     // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
     const floats m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
     const floats m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
@@ -218,13 +223,13 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
     store(v0, &out.vx[at]), store(v1, &out.vy[at]), store(v2, &out.vz[at]);
     store(n0, &out.nx[at]), store(n1, &out.ny[at]), store(n2, &out.nz[at]);
     store(g0, &out.gx[at]), store(g1, &out.gy[at]), store(g2, &out.gz[at]);
-    store(F.kd[0], &out.kd_r[at]), store(F.kd[1], &out.kd_g[at]), store(F.kd[2], &out.kd_b[at]);
-    store(F.ks[0], &out.ks_r[at]), store(F.ks[1], &out.ks_g[at]), store(F.ks[2], &out.ks_b[at]);
-    store(F.base[0], &out.rad_r[at]), store(F.base[1], &out.rad_g[at]), store(F.base[2], &out.rad_b[at]);
-    store(F.exponent, &out.n[at]);
-    store_as(int32s(F.integer_n), &out.integer_n[at]);
-    store_as(k, &out.sample[at]), store_as(uint32s(F.triangle), &out.triangle[at]);
-    store_as(uint32s(F.material), &out.material[at]);
+    store(floats(F.kd[0]), &out.kd_r[at]), store(floats(F.kd[1]), &out.kd_g[at]), store(floats(F.kd[2]), &out.kd_b[at]);
+    store(floats(F.ks[0]), &out.ks_r[at]), store(floats(F.ks[1]), &out.ks_g[at]), store(floats(F.ks[2]), &out.ks_b[at]);
+    store(floats(F.base[0]), &out.rad_r[at]), store(floats(F.base[1]), &out.rad_g[at]), store(floats(F.base[2]), &out.rad_b[at]);
+    store(floats(F.exponent), &out.n[at]);
+    store(int32s(F.integer_n), &out.integer_n[at]);
+    store(k, &out.sample[at]), store(uint32s(F.triangle), &out.triangle[at]);
+    store(uint32s(F.material), &out.material[at]);
   }
   return all;
 }
@@ -372,9 +377,16 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     uint32_t* keep = sc.keep[F.model].data();
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
     const size_t n = sc.face_start[r + 1] - sc.face_start[r];
+    // (a face of a few samples, as most are where triangles are a pixel or two, in groups of 4)
     auto face = [&](auto order) {
-      return shadows ? reconstruct_face<decltype(order)::value, true>(F, samples, n, vis, b, keep)
-                     : reconstruct_face<decltype(order)::value, false>(F, samples, n, vis, b, keep);
+      constexpr VertexOrder o = decltype(order)::value;
+      using wide = simd::floats;
+      using narrow = simd::floats_of<4>;
+      if (n >= simd::kWidth)
+        return shadows ? reconstruct_face<wide, o, true>(F, samples, n, vis, b, keep)
+                       : reconstruct_face<wide, o, false>(F, samples, n, vis, b, keep);
+      return shadows ? reconstruct_face<narrow, o, true>(F, samples, n, vis, b, keep)
+                     : reconstruct_face<narrow, o, false>(F, samples, n, vis, b, keep);
     };
     using Order = VertexOrder;
     if (F.order == Order::same) all[F.model] &= face(std::integral_constant<Order, Order::same>());
