@@ -16,7 +16,7 @@
 namespace lumen::simd {
 
 namespace stdx = std::experimental;
-// A group of W floats in the machine's registers (W = 4: SSE's width, however wide the machine).
+// A group of W floats (floats_of<4>: an SSE register's, on any machine of the last 20 years).
 template <size_t W>
 using floats_of = stdx::simd<float, stdx::simd_abi::deduce_t<float, W>>;
 using floats = stdx::native_simd<float>;
