@@ -135,6 +135,11 @@ if(LUMEN_BUILD_TESTS)
   target_include_directories(lumen_tests PRIVATE ${STB_INCLUDE_DIR})
   target_compile_definitions(lumen_tests PRIVATE
     LUMEN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" LUMEN_BINARY="$<TARGET_FILE:lumen>")
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    # The tests' own references round as the core does, whatever flags the build is given
+    # (CXXFLAGS=-march=haswell contracted them into fused multiply-adds: two tests failed).
+    target_compile_options(lumen_tests PRIVATE -ffp-contract=off)
+  endif()
   include(GoogleTest)
   gtest_discover_tests(lumen_tests DISCOVERY_TIMEOUT 60)
 endif()
