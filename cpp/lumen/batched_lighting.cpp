@@ -120,8 +120,8 @@ static_assert(SampleBatch::kLanes % kWidth == 0, "a batch pads its arrays to who
 
 // glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
 [[gnu::always_inline]] static inline floats clamp01(const floats& x) {
-  const floats lo = select(x < 0.0f, floats(0.0f), x);
-  return select(floats(1.0f) < lo, floats(1.0f), lo);
+  const floats lo = select(x < 0.0f, 0.0f, x);
+  return select(floats(1.0f) < lo, 1.0f, lo);
 }
 
 // What one light gives a group of samples: L, the distance, and f·max(0, N·L)·E⊥.
@@ -151,7 +151,8 @@ struct FlatLight {
 };
 
 // lobe^n (power.h): squaring in double, every sample through the bits of its n.
-[[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e, const floats& lobe) {
+[[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e,
+                                                      const floats& lobe) {
   if (!e.integer) {  // some n is not an integer: std::pow, sample by sample
     alignas(64) float out[kWidth];
     store(lobe, out);
@@ -180,21 +181,22 @@ struct FlatLight {
 // lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h, as Material::brdf and
 // reflected() form them.
 template <BatchModel Model, bool Point>
-[[gnu::always_inline]] static inline GroupLight light_group(const SampleBatch& b, size_t i, const FlatLight& light, const SampleBatch::Exponents& e) {
+[[gnu::always_inline]] static inline GroupLight light_group(const SampleBatch& b, size_t i, const FlatLight& light,
+                                                            const SampleBatch::Exponents& e) {
   GroupLight out;
   floats Er, Eg, Eb;
   if (Point) {  // ViewLight::sample_from
     const floats tx = light.x - load(&b.px[i]), ty = light.y - load(&b.py[i]), tz = light.z - load(&b.pz[i]);
     const floats d = stdx::sqrt(tx * tx + ty * ty + tz * tz);
     const auto away = d > 0.0f;
-    out.Lx = select(away, tx / d, floats(0.0f));
-    out.Ly = select(away, ty / d, floats(0.0f));
-    out.Lz = select(away, tz / d, floats(1.0f));
+    out.Lx = select(away, tx / d, 0.0f);
+    out.Ly = select(away, ty / d, 0.0f);
+    out.Lz = select(away, tz / d, 1.0f);
     out.distance = d;
     constexpr float kMin = Attenuation::kMinDistance;
-    const floats dd = select(d < kMin, floats(kMin), d);  // std::max(d, kMin)
+    const floats dd = select(d < kMin, kMin, d);  // std::max(d, kMin)
     const floats denom = light.a0 + light.a1 * dd + light.a2 * dd * dd;
-    const floats att = 1.0f / select(denom < kMin * kMin, floats(kMin * kMin), denom);
+    const floats att = 1.0f / select(denom < kMin * kMin, kMin * kMin, denom);
     Er = light.e0 * att, Eg = light.e1 * att, Eb = light.e2 * att;
   } else {
     out.Lx = light.x, out.Ly = light.y, out.Lz = light.z;
@@ -226,7 +228,7 @@ template <BatchModel Model, bool Point>
     const floats rx = k * nx - out.Lx, ry = k * ny - out.Ly, rz = k * nz - out.Lz;
     lobe = clamp01(rx * vx + ry * vy + rz * vz);
   }
-  const floats specular = lobe_power(b, i, e, lobe) / select(NoL < kMinCosine, floats(kMinCosine), NoL);
+  const floats specular = lobe_power(b, i, e, lobe) / select(NoL < kMinCosine, kMinCosine, NoL);
   out.r = select(lit, (kdr * 1.0f + ksr * specular) * Er * NoL, zero);
   out.g = select(lit, (kdg * 1.0f + ksg * specular) * Eg * NoL, zero);
   out.b = select(lit, (kdb * 1.0f + ksb * specular) * Eb * NoL, zero);

@@ -12,10 +12,10 @@
 //                the share of pixels in penumbra, and a pixel's error in a penumbra ~ ½·N^(-3/4)
 //                with stratified points (Mitchell, "Consequences of stratified sampling in
 //                graphics", SIGGRAPH 1996).
-//   objects      Phong shading (at the sample): Gouraud is taken only where it is both within ε,
-//                (n + 1)·Δ²/8 ≤ ε for the largest angle Δ between a triangle's vertex normals and
-//                the material's exponent n (the interpolation error of a quadratic), and cheaper:
-//                no light lit in SIMD batches, and ten times fewer vertices than pixels covered.
+//   objects      Phong shading (at the sample). Gouraud's bound, (n + 1)·Δ²/8 ≤ ε for the largest
+//                angle Δ between a triangle's vertex normals and the material's exponent n (the
+//                interpolation error of a quadratic), is reported, but Gouraud is not taken: it
+//                never cost less than Phong at the same error (choose_shading).
 //   pixels       one sample a pixel where the one-sample frame's own second differences keep it
 //                within ε (one_sample_error); else samples per pixel from the aliasing measured
 //                on an eighth of the frame's area;

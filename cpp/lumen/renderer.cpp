@@ -718,24 +718,25 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   // detail, 1.15 to 2.8 times it on the scenes' frames): scaled down to it, the same rate.
   // (From 8 samples on, the frame cost the meshes' renders 15-30% where its estimate was the
   // higher, as on most frames of curved surfaces.)
-  if (probed && probe.narrowest_px >= 2.0 && fewest_samples(aliasing, pixels) >= 16) {
-    if (frame.pixels.empty()) frame = complete_frame(one, probe, frame_stats, monotone, choices);
+  // The whole one-sample frame's e_d, √2 over on edges and exact on detail as uncorrelated as
+  // noise, also bounds the curve from below, where passes of a few hundred pixels read low (the
+  // Stanford bunny at 128², 0.24 against 0.34): e₁ is at least e_d over √2, e₄ at least a quarter
+  // of it. (Not a probe's: a few tiles, the busiest or the darkest, may read several times the
+  // frame's.)
+  const bool capped = probed && probe.narrowest_px >= 2.0 && fewest_samples(aliasing, pixels) >= 16;
+  if (capped && frame.pixels.empty()) frame = complete_frame(one, probe, frame_stats, monotone, choices);
+  if (!frame.pixels.empty()) {
     const SecondDifferences all = probe.frame_sums();
     const double own = at_one(all);
-    if (all.i2 > 0.0 && own < aliasing.e1) {
+    if (capped && all.i2 > 0.0 && own < aliasing.e1) {
       const double scale = own / aliasing.e1;
       aliasing.e1 *= scale, aliasing.e4 *= scale;
       char note[120];
-      std::snprintf(note, sizeof note, "; the curve scaled by %.3g to the one-sample frame's own estimate, %.3g", scale, own);
+      std::snprintf(note, sizeof note, "; the curve scaled by %.3g to the one-sample frame's own estimate, %.3g", scale,
+                    own);
       over_budget += note;
     }
-  }
-  // The whole one-sample frame has its own estimate, e_d √2 over on edges and exact on detail as
-  // uncorrelated as noise, which passes of a few hundred pixels can read low (the Stanford bunny
-  // at 128², 0.24 against 0.34): e₁ is at least that over √2, e₄ at least a quarter of it. (Not
-  // a probe's: a few tiles, the busiest or the darkest, may read several times the frame's.)
-  if (!frame.pixels.empty()) {
-    const double least = one_sample_error(probe.frame_sums(), true) / std::sqrt(2.0);  // (e_d's)
+    const double least = one_sample_error(all, true) / std::sqrt(2.0);  // (e_d's)
     if (least > aliasing.e1) {
       aliasing.e1 = least;
       if (aliasing.e4 > 0.0) aliasing.e4 = std::max(aliasing.e4, 0.25 * least);

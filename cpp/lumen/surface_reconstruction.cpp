@@ -209,7 +209,8 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
         const float* N = F.n + 3 * v;
         const float* P = F.p + 3 * v;
         const mask away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
-        const floats u0 = select(away, -N[0], N[0]), u1 = select(away, -N[1], N[1]), u2 = select(away, -N[2], N[2]);
+        const floats u0 = select(away, -N[0], N[0]), u1 = select(away, -N[1], N[1]),
+                     u2 = select(away, -N[2], N[2]);
         const floats d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
         const floats lift_by = b[v] * d;
         const mask lift = d < 0.0f;
@@ -223,10 +224,12 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
     store(v0, &out.vx[at]), store(v1, &out.vy[at]), store(v2, &out.vz[at]);
     store(n0, &out.nx[at]), store(n1, &out.ny[at]), store(n2, &out.nz[at]);
     store(g0, &out.gx[at]), store(g1, &out.gy[at]), store(g2, &out.gz[at]);
-    store(floats(F.kd[0]), &out.kd_r[at]), store(floats(F.kd[1]), &out.kd_g[at]), store(floats(F.kd[2]), &out.kd_b[at]);
-    store(floats(F.ks[0]), &out.ks_r[at]), store(floats(F.ks[1]), &out.ks_g[at]), store(floats(F.ks[2]), &out.ks_b[at]);
-    store(floats(F.base[0]), &out.rad_r[at]), store(floats(F.base[1]), &out.rad_g[at]), store(floats(F.base[2]), &out.rad_b[at]);
-    store(floats(F.exponent), &out.n[at]);
+    // (the face's own values, the same at every sample)
+    const auto same = [&](float v, std::vector<float>& to) { store(floats(v), &to[at]); };
+    same(F.kd[0], out.kd_r), same(F.kd[1], out.kd_g), same(F.kd[2], out.kd_b);
+    same(F.ks[0], out.ks_r), same(F.ks[1], out.ks_g), same(F.ks[2], out.ks_b);
+    same(F.base[0], out.rad_r), same(F.base[1], out.rad_g), same(F.base[2], out.rad_b);
+    same(F.exponent, out.n);
     store(int32s(F.integer_n), &out.integer_n[at]);
     store(k, &out.sample[at]), store(uint32s(F.triangle), &out.triangle[at]);
     store(uint32s(F.material), &out.material[at]);

@@ -8,8 +8,8 @@
 //
 // The samples of the batched models (batched_lighting.h) on untextured faces, most
 // samples of most scenes, are reconstructed face by face in groups of SIMD lanes (simd.h) into
-// structure-of-arrays batches; the others one by one. Both compute the same operations in the same order, so a
-// sample's surface does not depend on the path it took.
+// structure-of-arrays batches; the others one by one. Both compute the same operations in the
+// same order, so a sample's surface does not depend on the path it took.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -33,7 +33,7 @@ struct FaceRecord {
   float piece[9];           // a clipped piece: its vertices' barycentrics in the triangle
   float p[9], n[9], ng[3];  // vertices' positions and normals, unit geometric normal
   float kd[3], ks[3], exponent;
-  float base[3];  // its emission and ambient (FrameShading::material_base), each sample's start
+  float base[3];  // emission and ambient (FrameShading::material_base): each sample's radiance to start
   VertexOrder order;
   int32_t integer_n, two_sided, model;  // model: its BatchModel
   uint32_t triangle, material;
