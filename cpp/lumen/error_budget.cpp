@@ -218,12 +218,17 @@ double difference_uncertainty(const PixelBuffer& a, const PixelBuffer& b) {
 // e₁ from r₁₄ for a convergence rate β.
 static double one_sample_error(double r14, double beta) { return r14 / std::sqrt(1.0 + std::pow(4.0, -2.0 * beta)); }
 
-bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share) {
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share,
+                            double noise) {
   const double r14 = relative_rmse(one, four);
   Aliasing slowest, fastest;
   slowest.e1 = one_sample_error(r14, 0.5), slowest.beta = 0.5;
   fastest.e1 = one_sample_error(r14, 1.0), fastest.beta = 1.0;
-  const double gap = double(fewest_samples(slowest, budget) - fewest_samples(fastest, budget));
+  auto count = [&](const Aliasing& a) {
+    const int n = fewest_samples(a, budget, noise);
+    return n > 0 ? n : 256;  // (none within: as many as a frame takes)
+  };
+  const double gap = double(count(slowest) - count(fastest));
   return gap > 1.0 && gap > 2.0 * 16.0 * pass_share;
 }
 

@@ -105,7 +105,11 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
 // 0.022 at one sample, 0.028 at two), so it is not on their curve: the curve is then e₄'s,
 // e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆). Where the differences are not those
 // of independent errors (e₁² or e₄² would be ≤ 0), the model above.
-bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share);
+// `budget` and `noise` are those the choice is made with (fewest_samples): where the area lights'
+// noise takes most of a pooled budget, the two rates' counts meet (cornell_area.json at 128²,
+// ε = 0.1: 4 samples either way, where the pixels' share alone would have asked the render).
+bool sixteen_samples_needed(const PixelBuffer& one, const PixelBuffer& four, float budget, double pass_share,
+                            double noise = 0.0);
 // The relative standard error of the mean square difference between two RGB images, as an
 // estimate of the frame's from a sample of its pixels: √(var(d²)/n)/mean(d²) over the n pixels'
 // squared differences d² (0 where they do not differ). Large where a few pixels hold the

@@ -691,6 +691,9 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
   // its e₄ a quarter of the truth; cornell_area.json's 0.41 at 128² is its light's outline, which
   // emitter_outline_error has in closed form: its estimates were right without.
   Aliasing aliasing;
+  PilotPass pilot;
+  double noise = 0.0;
+  const float pooled = std::sqrt(pixels * pixels + lights * lights);
   {
     constexpr double kMostUncertain = 0.35;
     int divisor = 4;
@@ -703,9 +706,28 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       four = render_frame(aliasing_pass(chosen, 4, divisor), nullptr, {}, nullptr, {});
     }
     image_mean_square = mean_square_of(one);
+    const Scene sixteen_pass = aliasing_pass(chosen, 16, divisor);  // (the lights the others had)
+    if (!skippable.empty() && !probed) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
+    // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
+    // resolution): V/level for the worst light, the squared relative error of one point a pixel.
+    if (sampled_lights) {
+      Scene q = reduced(chosen, 1);
+      q.render.automatic_quality = true;  // (its lights take their pilots)
+      pilot.measuring = true;
+      pilot.image_level = image_mean_square / double(sampled);
+      render_frame(q, nullptr, {}, nullptr, {}, &pilot);
+      pilot.measuring = false;
+      for (size_t l = 0; l < pilot.mean_square.size(); ++l) {
+        const double level = pilot.level(l);
+        if (level > 0.0) noise = std::max(noise, pilot.point_variance[l] / level);
+      }
+    }
+    // The 16-sample pass where it may change the choice below: at its budget, with the lights'
+    // noise (of one point a sample).
     const double pass_share = double(one.width) * one.height / (double(scene.render.width) * scene.render.height);
-    const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pixels, pass_share)
-                              ? render_frame(aliasing_pass(chosen, 16, divisor), nullptr, {}, nullptr, {}) : Image{};
+    const bool sixteen_needed = sampled_lights ? sixteen_samples_needed(one.pixels, four.pixels, pooled, pass_share, noise)
+                                               : sixteen_samples_needed(one.pixels, four.pixels, pixels, pass_share);
+    const Image sixteen = sixteen_needed ? render_frame(sixteen_pass, nullptr, {}, nullptr, {}) : Image{};
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);
@@ -745,30 +767,12 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       over_budget += note;
     }
   }
-  if (!skippable.empty() && !probed) skip_dim_lights(chosen, skippable, image_mean_square, 0.3f * share, choices);
-  // The area lights' noise, measured by a pilot pass (4 points a sample at a quarter of the
-  // resolution): V/level for the worst light, the squared relative error of one point a pixel.
-  PilotPass pilot;
-  double noise = 0.0;
-  if (sampled_lights) {
-    Scene q = reduced(chosen, 1);
-    q.render.automatic_quality = true;  // (its lights take their pilots)
-    pilot.measuring = true;
-    pilot.image_level = image_mean_square / double(sampled);
-    render_frame(q, nullptr, {}, nullptr, {}, &pilot);
-    pilot.measuring = false;
-    for (size_t l = 0; l < pilot.mean_square.size(); ++l) {
-      const double level = pilot.level(l);
-      if (level > 0.0) noise = std::max(noise, pilot.point_variance[l] / level);
-    }
-  }
   // Samples per pixel and the lights' points together: the pixels' and the lights' shares pooled,
   // the cheapest spp·(1 + n) of n = 1 or 2 points a sample within them, unless each on its own
   // share, the lights adaptively, costs less: spp·(1 + 2·4), the pilot's 4 points and at most as
   // many again where refined.
   const int alone = fewest_samples(aliasing, pixels);
   int spp = 0, points = 0;
-  const float pooled = std::sqrt(pixels * pixels + lights * lights);
   for (int n = 1; sampled_lights && n <= 2; ++n) {
     const int s = fewest_samples(aliasing, pooled, noise / n);
     if (s > 0 && s * (1 + n) < alone * 9 && (spp == 0 || s * (1 + n) < spp * (1 + points))) spp = s, points = n;

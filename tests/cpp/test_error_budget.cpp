@@ -189,6 +189,19 @@ TEST(ErrorBudget, TheSixteenSampleRenderOnlyWhereItCanSaveMoreThanItCosts) {
   EXPECT_TRUE(sixteen_samples_needed(one, four, 0.02f, 0.0));         // 6 against 4: free, where they differ
 }
 
+// With the area lights' noise in the budget, the counts the choice would make under each rate.
+TEST(ErrorBudget, TheSixteenSampleRenderWeighsTheLightsNoiseToo) {
+  const PixelBuffer four(300, 1.0f);
+  const PixelBuffer one = offset_by(four, 0.05);
+  const double sixteenth = 1.0 / 16.0;
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.03f, sixteenth, 0.0));   // 4 against 4
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.03f, sixteenth, 0.01));   // 15 against 12
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f, 0.0, 0.0));         // (free) 4 either way
+  EXPECT_TRUE(sixteen_samples_needed(one, four, 0.04f, 0.0, 0.005));        // 6 against 4
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.04f, 0.0, 0.01));        // 8 either way: the noise's
+  EXPECT_FALSE(sixteen_samples_needed(one, four, 0.001f, 0.0, 1.0));        // none within 256 either way
+}
+
 TEST(ErrorBudget, AnEmittingSphereTakesFacetsByItsContrast) {
   Scene scene;
   scene.render.width = scene.render.height = 200;
