@@ -127,22 +127,28 @@ AreaLightPlan plan_area_light(const AreaLight& light, const ViewGeometry& g, int
 
 std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float focal_px, vec2 half) {
   std::vector<ScreenFootprint> out(g.object_first_triangle.empty() ? 0 : g.object_first_triangle.size() - 1);
+  // Each vertex on screen once [px about the centre]; NaN behind the eye (p.z ≥ 0).
+  std::vector<glm::dvec2> screen(g.vertex_count());
+  for (size_t i = 0; i < screen.size(); ++i) {
+    const vec3 p = g.position[i];
+    screen[i] = p.z < 0.0f ? glm::dvec2(p.x, p.y) * (double(focal_px) / std::max(-double(p.z), 1e-6))
+                           : glm::dvec2(std::numeric_limits<double>::quiet_NaN());
+  }
   for (size_t o = 0; o < out.size(); ++o) {
     ScreenFootprint& f = out[o];
     glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    float least_cos = 1.0f;  // of the widest angle between one triangle's vertex normals
+    f.triangles = g.object_first_triangle[o + 1] - g.object_first_triangle[o];
     for (size_t t = g.object_first_triangle[o]; t < g.object_first_triangle[o + 1]; ++t) {
       const uvec3 v = g.triangles[t];
-      glm::dvec2 s[3];
-      bool in_front = true;
-      for (int a = 0; a < 3; ++a) {
-        const vec3 p = g.position[v[a]];
-        in_front = in_front && p.z < 0.0f;
-        s[a] = glm::dvec2(p.x, p.y) * (double(focal_px) / std::max(-double(p.z), 1e-6));
-      }
-      if (!in_front) continue;
+      for (int a = 0; a < 3; ++a)
+        least_cos = std::min(least_cos, std::clamp(glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]), -1.0f, 1.0f));
+      const glm::dvec2 s[3] = {screen[v.x], screen[v.y], screen[v.z]};
+      if (std::isnan(s[0].x) || std::isnan(s[1].x) || std::isnan(s[2].x)) continue;  // (not wholly in front)
       f.area += 0.5 * std::fabs((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x));
       for (const glm::dvec2& q : s) lo = glm::min(lo, q), hi = glm::max(hi, q);
     }
+    f.widest_normal_angle = std::acos(least_cos);  // (acos falls: the widest angle is the least cosine's)
     if (!(hi.x >= lo.x)) continue;  // nothing in front
     f.extent = std::max(hi.x - lo.x, hi.y - lo.y);
     f.in_view = lo.x < half.x && hi.x > -half.x && lo.y < half.y && hi.y > -half.y;
@@ -157,7 +163,7 @@ double narrowest_width_px(const std::vector<ScreenFootprint>& objects) {
   return narrowest;
 }
 
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, float budget,
+ShadingMode choose_shading(const Scene& scene, size_t o, const ScreenFootprint& footprint, float budget,
                            std::string& choice) {
   const Object& object = scene.objects[o];
   if (object.shading) {
@@ -175,15 +181,8 @@ ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, 
   // budget shades per pixel, and reports the bound.
   const Material& m = scene.materials[size_t(object.material)];
   const float n = std::max(1.0f, specular_exponent(m));
-  float least_cos = 1.0f;  // of the largest angle between the vertex normals of one triangle
-  const size_t first = g.object_first_triangle[o], end = g.object_first_triangle[o + 1];
-  for (size_t t = first; t < end; ++t) {
-    const uvec3 v = g.triangles[t];
-    for (int a = 0; a < 3; ++a)
-      least_cos = std::min(least_cos, std::clamp(glm::dot(g.normal[v[a]], g.normal[v[(a + 1) % 3]]), -1.0f, 1.0f));
-  }
-  const float widest = std::acos(least_cos);  // [rad] (acos falls: the widest angle is the least cosine's)
-  const double triangles = double(end - first);
+  const float widest = footprint.widest_normal_angle;
+  const double triangles = double(footprint.triangles), pixels = footprint.area;
   const float error = (n + 1.0f) * widest * widest / 8.0f;
   const bool gouraud_accurate = error <= budget && pixels <= triangles;
   choice = format("Phong shading (%.3g triangles over %.3g pixels; Gouraud's normal error bound %.3g", triangles,

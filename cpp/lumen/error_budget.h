@@ -70,10 +70,13 @@ int adaptive_sample_count(float omega, int spp, float budget);
 
 // Each object's size on screen (view space `g`, `focal_px` pixels per unit at the image plane,
 // pixels about the image's centre): the area its triangles in front of the eye cover [px²] (both
-// sides of a closed surface: twice its silhouette) and the longer side of their bounding box.
+// sides of a closed surface: twice its silhouette) and the longer side of their bounding box;
+// and, for choose_shading, its triangles and the widest angle between one's vertex normals.
 struct ScreenFootprint {
   double area = 0.0, extent = 0.0;
   bool in_view = false;  // the box meets the image of half-sizes `half`
+  size_t triangles = 0;
+  float widest_normal_angle = 0.0f;  // [rad]
 };
 std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float focal_px, vec2 half);
 // The narrowest object in view, its width area/(2·extent) [px] (a sphere ρ px across: ~1.6ρ;
@@ -81,9 +84,8 @@ std::vector<ScreenFootprint> screen_footprints(const ViewGeometry& g, float foca
 double narrowest_width_px(const std::vector<ScreenFootprint>& objects);
 
 // The shading mode of object o under the budget (its own mode when it gives one: else per pixel,
-// Phong's, with Gouraud's error bound reported); `pixels`: the area its triangles cover on screen
-// (ScreenFootprint::area).
-ShadingMode choose_shading(const Scene& scene, const ViewGeometry& g, size_t o, double pixels, float budget,
+// Phong's, with Gouraud's error bound reported), from its footprint on screen.
+ShadingMode choose_shading(const Scene& scene, size_t o, const ScreenFootprint& footprint, float budget,
                            std::string& choice);
 
 // Samples per pixel from three renders of the frame at a quarter of its resolution, at 1, 4 and

@@ -48,6 +48,15 @@ struct RenderCache {
   } geometry_source;
   bool geometry_valid = false;
   std::array<int, 3> setup_source{0, 0, 0};  // width, height, tile_px of `raster` (0: none)
+  // The budget's footprints of the objects on screen (error_budget.h), for the geometry and the
+  // frame they were measured in (a probe, its rest and the frame: once).
+  std::vector<ScreenFootprint> footprints;
+  std::array<float, 3> footprint_source{0.0f, 0.0f, 0.0f};  // focal_px, half-sizes (0: none)
+  const std::vector<ScreenFootprint>& footprints_for(float focal_px, vec2 half) {
+    const std::array<float, 3> source{focal_px, half.x, half.y};
+    if (footprint_source != source) footprints = screen_footprints(geometry, focal_px, half), footprint_source = source;
+    return footprints;
+  }
   std::vector<TileVisibility> visibility;              // per worker
   std::vector<std::unique_ptr<ShadingScratch>> scratch;  // per worker
   struct BvhSource {
@@ -183,6 +192,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     cache->geometry_source = std::move(inputs);
     cache->geometry_valid = true;
     cache->setup_source = {0, 0, 0};
+    cache->footprint_source = {0.0f, 0.0f, 0.0f};
     stats.geometry_built = true;
   }
   stats.triangles = geometry.triangles.size();
@@ -238,14 +248,14 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     }
     any_shadows = any_shadows || l.casts_shadows;
   }
-  const std::vector<ScreenFootprint> footprints =
-      budget ? screen_footprints(geometry, xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height)))
-             : std::vector<ScreenFootprint>{};
+  static const std::vector<ScreenFootprint> none;
+  const std::vector<ScreenFootprint>& footprints =
+      budget ? cache->footprints_for(xf.focal_px, 0.5f * vec2(float(rs.width), float(rs.height))) : none;
   for (size_t o = 0; o < scene.objects.size(); ++o) {
     ShadingMode mode = scene.objects[o].shading.value_or(rs.shading);
     if (budget && scene.objects[o].emitter_light < 0) {  // (a light's own surface is not lit)
       std::string choice;
-      mode = choose_shading(scene, geometry, o, footprints[o].area, rs.target_error, choice);
+      mode = choose_shading(scene, o, footprints[o], rs.target_error, choice);
       choices.push_back(scene.objects[o].where + ": " + choice);
     }
     shading.object_shading.push_back(mode);
