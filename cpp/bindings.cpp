@@ -137,6 +137,8 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["ms_setup"] = s.ms_setup;
   d["ms_bvh"] = s.ms_bvh;
   d["bvh_built"] = s.bvh_built;
+  d["bvh_refined"] = s.bvh_refined;
+  d["bvh_quality"] = s.bvh_quality.empty() ? py::none() : py::object(py::str(s.bvh_quality));
   d["geometry_built"] = s.geometry_built;
   d["setup_built"] = s.setup_built;
   d["ms_tiles"] = s.ms_tiles;

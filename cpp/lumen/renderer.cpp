@@ -72,6 +72,9 @@ struct RenderCache {
   std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles
   std::vector<uvec3> bvh_triangles;
   std::unique_ptr<ShadowRayTracer> tracer;
+  BvhQuality bvh_quality = BvhQuality::low;
+  double bvh_build_ms = 0.0;  // its first (low-quality) build's time
+  double bvh_ray_ms = 0.0;    // the shadow rays' time through it since [threads' ms / threads]
   // The area lights' point sets, drawn once for each seed, count and number of sets.
   std::vector<std::shared_ptr<const AreaLight::Pattern>> patterns;
   std::shared_ptr<const AreaLight::Pattern> pattern(uint64_t seed, int samples, int sets) {
@@ -281,18 +284,28 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       groups.push_back({first, end - first});
       shading.light_group[size_t(scene.objects[o].emitter_light)] = uint32_t(groups.size());
     }
+    // A new BVH is built fast (BvhQuality::low): one frame's rays cannot repay a slower build
+    // (1M triangles: ~50 ms against ~190). Served again (the same camera and objects, in this
+    // render or a later one), it is rebuilt once for faster rays when the rays traced through it
+    // would have saved what that costs (as a ski rental: never more than twice the better
+    // choice's time): 10% of their time (11-14% measured) against 2.5 times its build (1.2-2.4).
     RenderCache::BvhSource source{xf.view_from_world, objects, {}, groups};
     for (const Object& o : scene.objects) source.meshes.push_back(o.mesh);
-    if (!cache->tracer || !(cache->bvh_source == source)) {
+    const bool same = cache->tracer && cache->bvh_source == source;
+    const bool refine = same && cache->bvh_quality == BvhQuality::low &&
+                        0.1 * cache->bvh_ray_ms >= 2.5 * cache->bvh_build_ms;
+    if (!same || refine) {
+      const auto build = Clock::now();
       cache->tracer.reset();
-      cache->bvh_positions = geometry.position;
-      cache->bvh_triangles = geometry.triangles;
+      if (!same) cache->bvh_positions = geometry.position, cache->bvh_triangles = geometry.triangles;
+      cache->bvh_quality = same ? BvhQuality::medium : BvhQuality::low;
       cache->tracer = std::make_unique<ShadowRayTracer>(cache->bvh_positions.data(), geometry.vertex_count(),
                                                         cache->bvh_triangles.data(), cache->bvh_triangles.size(),
-                                                        groups);
-      cache->bvh_source = std::move(source);
-      stats.bvh_built = true;
+                                                        groups, cache->bvh_quality);
+      if (!same) cache->bvh_source = std::move(source), cache->bvh_build_ms = ms_since(build), cache->bvh_ray_ms = 0.0;
+      (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
+    stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
     shading.tracer = cache->tracer.get();
     for (const ViewLight& light : shading.lights)
       shading.batch_shadows = shading.batch_shadows || (light.casts_shadows && batchable(light));
@@ -416,6 +429,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   stats.thread_ms_raster = double(raster_ns) * 1e-6;
   stats.thread_ms_shade = double(shade_ns) * 1e-6;
   stats.thread_ms_shadow_rays = double(shadow_ns) * 1e-6;
+  if (shading.tracer) cache->bvh_ray_ms += stats.thread_ms_shadow_rays / double(workers);
   stats.shadow_rays = rays;
   stats.samples = size_t(rs.width) * size_t(rs.height) * size_t(rs.spp);
   stats.ms_total = ms_since(t_start);
@@ -548,7 +562,8 @@ static Image complete_frame(const Scene& scene, FramePart& probe, RenderStats& s
                   &RenderStats::thread_ms_shadow_rays})
     rest.*ms += stats.*ms;
   rest.shadow_rays += stats.shadow_rays;
-  rest.bvh_built |= stats.bvh_built, rest.geometry_built |= stats.geometry_built, rest.setup_built |= stats.setup_built;
+  rest.bvh_built |= stats.bvh_built, rest.bvh_refined |= stats.bvh_refined;
+  rest.geometry_built |= stats.geometry_built, rest.setup_built |= stats.setup_built;
   stats = std::move(rest);
   return image;
 }

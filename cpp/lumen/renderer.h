@@ -27,6 +27,8 @@ struct RenderStats {
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;
   int threads = 0;
   bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
+  bool bvh_refined = false;  // the BVH served again, rebuilt first for faster rays (renderer.cpp)
+  std::string bvh_quality;  // the BVH traced: "low" or "medium" (shadow_rays.h), "" without one
   // quality "auto", false: its passes' view-space geometry (same camera and objects) / set-up and
   // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;

@@ -61,13 +61,13 @@ struct ShadowRayTracer::Impl {
 namespace {
 
 void attach(RTCDevice dev, RTCScene scene, const vec3* positions, size_t vertex_count, const uvec3* triangles,
-            size_t first, size_t count, const unsigned* group_id) {
+            size_t first, size_t count, const unsigned* group_id, RTCBuildQuality quality) {
   RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions, 0,
                              sizeof(vec3), vertex_count);
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, triangles,
                              first * sizeof(uvec3), sizeof(uvec3), count);
-  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
+  rtcSetGeometryBuildQuality(geom, quality);
   if (group_id) {
     rtcSetGeometryUserData(geom, const_cast<unsigned*>(group_id));
     rtcSetGeometryOccludedFilterFunction(geom, pass_through_own_group);
@@ -80,27 +80,27 @@ void attach(RTCDevice dev, RTCScene scene, const vec3* positions, size_t vertex_
 }  // namespace
 
 ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, const uvec3* triangles,
-                                 size_t triangle_count, const std::vector<TriangleGroup>& groups)
+                                 size_t triangle_count, const std::vector<TriangleGroup>& groups,
+                                 BvhQuality bvh_quality)
     : impl_(new Impl) {
   static std::mutex device_mutex;
   std::lock_guard<std::mutex> lock(device_mutex);
   RTCDevice dev = device();
   impl_->scene = rtcNewScene(dev);
-  // One frame's shadow rays cannot repay a slow build: the low-quality (Morton) builder takes
-  // ~50 ms for 1M triangles on 2 cores, the medium one ~190 ms, for a ray rate within ~10%.
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_LOW);
+  const RTCBuildQuality quality = bvh_quality == BvhQuality::medium ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_LOW;
+  rtcSetSceneBuildQuality(impl_->scene, quality);
   // The triangles outside the groups as one geometry (the runs between groups), each group as
   // its own geometry with the pass-through filter.
   impl_->group_ids.resize(groups.size());
   size_t at = 0;
   for (size_t g = 0; g <= groups.size(); ++g) {
     size_t end = g < groups.size() ? groups[g].first : triangle_count;
-    if (end > at) attach(dev, impl_->scene, positions, vertex_count, triangles, at, end - at, nullptr);
+    if (end > at) attach(dev, impl_->scene, positions, vertex_count, triangles, at, end - at, nullptr, quality);
     if (g == groups.size()) break;
     impl_->group_ids[g] = unsigned(g + 1);
     if (groups[g].count > 0)
       attach(dev, impl_->scene, positions, vertex_count, triangles, groups[g].first, groups[g].count,
-             &impl_->group_ids[g]);
+             &impl_->group_ids[g], quality);
     at = groups[g].first + groups[g].count;
   }
   rtcCommitScene(impl_->scene);

@@ -34,12 +34,18 @@ struct TriangleGroup {
   bool operator==(const TriangleGroup& o) const { return first == o.first && count == o.count; }
 };
 
+// How the BVH is built: `low`, Embree's Morton-code builder, fast to build; `medium`, its binned
+// SAH builder, 1.2-2.4 times as long to build for rays 11-14% faster (the bench's scene, 11k to
+// 1M triangles, 2 cores). The same rays find the same answers through either.
+enum class BvhQuality { low, medium };
+
 class ShadowRayTracer {
  public:
   // `positions` must hold vertex_count + 1 elements (Embree reads 16 bytes per vertex) and stay
   // alive as long as the tracer.
   ShadowRayTracer(const vec3* positions, size_t vertex_count, const uvec3* triangles,
-                  size_t triangle_count, const std::vector<TriangleGroup>& groups = {});
+                  size_t triangle_count, const std::vector<TriangleGroup>& groups = {},
+                  BvhQuality quality = BvhQuality::low);
   ~ShadowRayTracer();
   ShadowRayTracer(const ShadowRayTracer&) = delete;
   ShadowRayTracer& operator=(const ShadowRayTracer&) = delete;

@@ -57,6 +57,27 @@ def test_the_bvh_is_built_again_when_the_geometry_changes():
     assert not r["bvh_built"] and (off >= on).all() and (off > on).any()
 
 
+def test_a_bvh_served_again_and_again_is_rebuilt_once_for_faster_rays_and_the_same_image():
+    # (once the rays traced through the fast-built BVH would have repaid the slower build: a few
+    # frames here; the image the same to the bit before and after)
+    sc = lumen_cpp.load_scene(sphere_grid_scene(3000, grid=3, size=192, lights=1, shadows=True))
+    first, r = lumen_cpp.render(sc, report=True)
+    assert r["bvh_built"] and not r["bvh_refined"] and r["bvh_quality"] == "low"
+    reports = []
+    for _ in range(200):
+        img, r = lumen_cpp.render(sc, report=True)
+        assert np.array_equal(img, first) and not r["bvh_built"]
+        reports.append(r)
+        if r["bvh_quality"] == "medium":
+            break
+    assert reports[-1]["bvh_quality"] == "medium" and reports[-1]["bvh_refined"]
+    assert sum(r["bvh_refined"] for r in reports) == 1
+    img, r = lumen_cpp.render(sc, report=True)
+    assert np.array_equal(img, first) and not r["bvh_refined"] and r["bvh_quality"] == "medium"
+    # without shadows, no BVH to speak of
+    assert lumen_cpp.render(sc, report=True, shadows=False)[1]["bvh_quality"] is None
+
+
 def test_analytic_spheres_tessellated_for_another_size_rebuild_the_bvh():
     sc = {"camera": {"eye": [0, 1, 4], "target": [0, 0, 0]}, "image": {"width": 64, "height": 64},
           "materials": {"m": {"model": "lambert", "kd": [0.7, 0.7, 0.7]}},

@@ -1,0 +1,108 @@
+// Shadow rays through Embree (shadow_rays.h): what a ray between two points finds, the triangle
+// groups that rays of their own light pass through, and the same answers from every way of
+// tracing them and from both BVH qualities.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "lumen/shadow_rays.h"
+
+using namespace lumen;
+
+namespace {
+
+// A unit square in the plane z = 0 (two triangles), and the padding element Embree reads past.
+struct Square {
+  std::vector<vec3> positions{{-0.5f, -0.5f, 0.0f}, {0.5f, -0.5f, 0.0f}, {0.5f, 0.5f, 0.0f}, {-0.5f, 0.5f, 0.0f},
+                              {0.0f, 0.0f, 0.0f}};
+  std::vector<uvec3> triangles{{0, 1, 2}, {0, 2, 3}};
+};
+
+ShadowRay between(vec3 from, vec3 to, uint32_t group = 0) {
+  const vec3 d = to - from;
+  return {from, glm::normalize(d), glm::length(d), group};
+}
+
+}  // namespace
+
+TEST(ShadowRays, ASquareHidesWhatIsBehindItAndNothingBeside) {
+  Square s;
+  const ShadowRayTracer tracer(s.positions.data(), 4, s.triangles.data(), 2);
+  const std::vector<ShadowRay> rays{
+      between({0.0f, 0.0f, -1.0f}, {0.0f, 0.0f, 1.0f}),    // through its centre
+      between({0.4f, -0.3f, 1.0f}, {0.4f, -0.3f, -2.0f}),  // through it, the other way
+      between({0.7f, 0.0f, -1.0f}, {0.7f, 0.0f, 1.0f}),    // beside it
+      between({0.0f, 0.0f, -1.0f}, {0.0f, 0.0f, -0.1f}),   // short of it
+  };
+  std::vector<uint8_t> visible(rays.size(), 7);
+  tracer.trace(rays.data(), rays.size(), visible.data());
+  EXPECT_EQ(visible, (std::vector<uint8_t>{0, 0, 1, 1}));
+  tracer.trace_single(rays.data(), rays.size(), visible.data());
+  EXPECT_EQ(visible, (std::vector<uint8_t>{0, 0, 1, 1}));
+}
+
+TEST(ShadowRays, AGroupsOwnRaysPassThroughIt) {
+  Square s;
+  const ShadowRayTracer tracer(s.positions.data(), 4, s.triangles.data(), 2, {{0, 2}});  // group 1
+  const std::vector<ShadowRay> rays{between({0.0f, 0.0f, -1.0f}, {0.0f, 0.0f, 1.0f}, 0),
+                                    between({0.0f, 0.0f, -1.0f}, {0.0f, 0.0f, 1.0f}, 1),
+                                    between({0.0f, 0.0f, -1.0f}, {0.0f, 0.0f, 1.0f}, 2)};
+  std::vector<uint8_t> visible(rays.size());
+  tracer.trace(rays.data(), rays.size(), visible.data());
+  EXPECT_EQ(visible, (std::vector<uint8_t>{0, 1, 0}));
+}
+
+// 300 random triangles in a cube and 4000 rays between random points (a quarter through a group
+// of 50 of them): both BVH builds, and packets, batches and single rays, give the same answers,
+// with occluded and visible rays among them. (renderer.cpp rebuilds a BVH at medium quality: the
+// images stay the same to the bit.)
+TEST(ShadowRays, EveryWayOfTracingAndEitherBvhGivesTheSameAnswers) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  auto point = [&] { return vec3(u(rng), u(rng), u(rng)); };
+  std::vector<vec3> positions;
+  std::vector<uvec3> triangles;
+  for (uint32_t t = 0; t < 300; ++t) {
+    const vec3 c = point();
+    for (int k = 0; k < 3; ++k) positions.push_back(c + 0.15f * point());
+    triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  }
+  positions.emplace_back(0.0f);  // (the padding element)
+  const size_t vertices = positions.size() - 1;
+  const std::vector<TriangleGroup> groups{{100, 50}};
+  std::vector<ShadowRay> rays;
+  for (int i = 0; i < 4000; ++i) rays.push_back(between(point(), point(), i % 4 == 0 ? 1u : 0u));
+
+  const ShadowRayTracer low(positions.data(), vertices, triangles.data(), triangles.size(), groups, BvhQuality::low);
+  const ShadowRayTracer medium(positions.data(), vertices, triangles.data(), triangles.size(), groups,
+                               BvhQuality::medium);
+  std::vector<uint8_t> packets(rays.size()), single(rays.size()), refined(rays.size());
+  low.trace(rays.data(), rays.size(), packets.data());
+  low.trace_single(rays.data(), rays.size(), single.data());
+  medium.trace(rays.data(), rays.size(), refined.data());
+  EXPECT_EQ(packets, single);
+  EXPECT_EQ(packets, refined);
+  size_t visible = 0;
+  for (uint8_t v : packets) visible += v;
+  EXPECT_GT(visible, rays.size() / 10);
+  EXPECT_LT(visible, rays.size() * 9 / 10);
+
+  // The same rays as a batch: tfar < 0 where occluded (and where not traced: none here).
+  for (uint32_t group : {0u, 1u}) {
+    ShadowRayBatch batch;
+    batch.reserve(rays.size());
+    batch.ignored_group = group;
+    std::vector<size_t> index;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      if (rays[i].ignored_group != group) continue;
+      const size_t k = index.size();
+      batch.ox[k] = rays[i].origin.x, batch.oy[k] = rays[i].origin.y, batch.oz[k] = rays[i].origin.z;
+      batch.dx[k] = rays[i].direction.x, batch.dy[k] = rays[i].direction.y, batch.dz[k] = rays[i].direction.z;
+      batch.tfar[k] = rays[i].tfar;
+      index.push_back(i);
+    }
+    medium.trace(batch, index.size());
+    for (size_t k = 0; k < index.size(); ++k) EXPECT_EQ(batch.tfar[k] >= 0.0f, packets[index[k]] == 1) << k;
+  }
+}
