@@ -285,10 +285,11 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       shading.light_group[size_t(scene.objects[o].emitter_light)] = uint32_t(groups.size());
     }
     // A new BVH is built fast (BvhQuality::low): one frame's rays cannot repay a slower build
-    // (1M triangles: ~50 ms against ~190). Served again (the same camera and objects, in this
-    // render or a later one), it is rebuilt once for faster rays when the rays traced through it
-    // would have saved what that costs (as a ski rental: never more than twice the better
-    // choice's time): 10% of their time (11-14% measured) against 2.5 times its build (1.2-2.4).
+    // (the bench's scene at 11k, 99k, 1M triangles: 1.0, 7, 260 ms for a new scene, against 2.2,
+    // 17, 320). Served again (the same camera and objects, in this render or a later one), it is
+    // rebuilt once for faster rays when the rays traced through it would have saved what that
+    // costs (a ski rental: never more than twice the better choice's time): 10% of their time
+    // (11-14% measured) against 2.5 times its build (1.2-2.4).
     RenderCache::BvhSource source{xf.view_from_world, objects, {}, groups};
     for (const Object& o : scene.objects) source.meshes.push_back(o.mesh);
     const bool same = cache->tracer && cache->bvh_source == source;

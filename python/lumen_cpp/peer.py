@@ -88,6 +88,8 @@ def run_peer(args: argparse.Namespace) -> int:
             rows.append(dict(triangles=int(report["triangles"]), lights=lights, shadows=shadows, llvmpipe_ms=gm,
                              lumen_ms=lm, ratio=gm / lm))
             stages = "vertex {ms_vertex:.1f} setup {ms_setup:.1f} bvh {ms_bvh:.1f} tiles {ms_tiles:.1f}".format(**report)
+            if report["bvh_quality"]:  # (after the timed frames: a BVH served again is rebuilt once, at medium)
+                stages += f" ({report['bvh_quality']} BVH)"
             print(f"{int(report['triangles']):>10,} {lights:>6} {'on' if shadows else 'off':>7} {gm:>11.1f} {lm:>9.1f} "
                   f"{gm / lm:>6.2f}   {stages}", flush=True)
     if peer is not None:
