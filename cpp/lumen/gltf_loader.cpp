@@ -41,6 +41,24 @@ bool keep_encoded_image(tinygltf::Image* image, int, std::string*, std::string*,
   return true;
 }
 
+// tinygltf's file callbacks for the buffers and images a glTF names, regular files only (its
+// own open the file: a FIFO would wait for a writer, and the load hang).
+bool regular_file_exists(const std::string& path, void*) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+bool read_regular_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    if (err) *err += "\"" + path + "\" is not a regular file\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, path, user);
+}
+
+// The deepest node hierarchy walked (each level a call: far deeper would overflow the stack).
+constexpr int kMaxNodeDepth = 1000;
+
 // One component of an accessor element (little-endian, as glTF stores it), with normalised
 // integers mapped to [0, 1] or [−1, 1] as glTF 2.0 §3.11 gives it: max(c/127, −1), c/255,
 // max(c/32767, −1), c/65535.
@@ -497,10 +515,11 @@ struct Translator {
     else if (p.aspectRatio > 0.0) width = std::max(1, int(std::lround(512.0 * p.aspectRatio)));
   }
 
-  void node(int n, const dmat4& parent, std::vector<bool>& on_path, const std::string& where) {
+  void node(int n, const dmat4& parent, std::vector<bool>& on_path, const std::string& where, int depth = 1) {
     const tinygltf::Node& nd = element(model.nodes, n, "nodes", where);
     const std::string nw = indexed("nodes", size_t(n));
     if (on_path[size_t(n)]) fail(nw, "is its own ancestor: the node hierarchy has a cycle");
+    if (depth > kMaxNodeDepth) fail(nw, "lies deeper than " + std::to_string(kMaxNodeDepth) + " levels of the node hierarchy");
     on_path[size_t(n)] = true;
     const dmat4 world = parent * local_transform(nd, nw);
     if (nd.skin >= 0) warn(nw + ".skin", "skins are not supported: the mesh is drawn in its bind pose");
@@ -534,7 +553,8 @@ struct Translator {
       if (!v.IsNumber()) fail(nw + ".extensions.KHR_lights_punctual.light", "must be an index");
       out.scene["lights"].push_back(light(v.GetNumberAsInt(), world, nw + ".extensions.KHR_lights_punctual.light"));
     }
-    for (size_t c = 0; c < nd.children.size(); ++c) node(nd.children[c], world, on_path, nw + indexed(".children", c));
+    for (size_t c = 0; c < nd.children.size(); ++c)
+      node(nd.children[c], world, on_path, nw + indexed(".children", c), depth + 1);
     on_path[size_t(n)] = false;
   }
 
@@ -621,6 +641,8 @@ GltfDocument read_gltf(const std::string& path) {
   std::ifstream(path, std::ios::binary).read(magic, 4);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
+  loader.SetFsCallbacks({&regular_file_exists, &tinygltf::ExpandFilePath, &read_regular_file, &tinygltf::WriteWholeFile,
+                         nullptr});
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;

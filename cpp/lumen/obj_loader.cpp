@@ -73,11 +73,11 @@ static void check_obj_numbers(const std::string& text, const std::string& path, 
 }
 
 Mesh load_obj(const std::string& path, const std::string& where) {
-  std::error_code ec;
+  std::error_code ec;  // (a regular file first: opening a FIFO would wait for a writer)
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw SceneError(where + ".file: \"" + path + "\" is not a regular file");
   if (!std::ifstream(path).good())
     throw SceneError(where + ".file: cannot open \"" + path + "\"");
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw SceneError(where + ".file: \"" + path + "\" is not a regular file");
   std::ostringstream file;
   file << std::ifstream(path).rdbuf();
   const std::string text = file.str();  // (read once: checked, then parsed)

@@ -56,9 +56,10 @@ Texture make_texture(int width, int height, const unsigned char* rgb8, bool srgb
 }
 
 std::shared_ptr<Texture> load_texture(const std::string& path, const std::string& where, bool srgb) {
+  std::error_code ec;  // (a regular file first: opening a FIFO would wait for a writer)
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw SceneError(where + ": \"" + path + "\" is not a regular file");
   if (!std::ifstream(path).good()) throw SceneError(where + ": cannot open the texture \"" + path + "\"");
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(where + ": \"" + path + "\" is not a regular file");
   std::ifstream in(path, std::ios::binary);
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return decode_texture(bytes, path, where, srgb);

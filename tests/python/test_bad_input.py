@@ -777,6 +777,25 @@ def test_a_nul_in_a_path_is_refused(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.json"]
 
 
+@pytest.mark.parametrize("where", ["objects[2].file", "materials.white.kd.texture"])
+def test_a_fifo_named_as_a_mesh_or_a_texture_is_refused_not_waited_on(tmp_path, where):
+    # (opening a FIFO waits for a writer: a child process, so that a hang fails the test)
+    os.mkfifo(tmp_path / "pipe")
+    d = base()
+    if where.startswith("objects"):
+        d["objects"].append({"type": "mesh", "file": "pipe", "material": "white"})
+    else:
+        d["materials"]["white"]["kd"] = {"texture": "pipe"}
+    (tmp_path / "scene.json").write_text(json.dumps(d))
+    code = "import sys, lumen_cpp\ntry:\n    lumen_cpp.load_scene(sys.argv[1])\nexcept ValueError as e:\n    print(e)\n"
+    try:
+        out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "scene.json")], capture_output=True,
+                             text=True, timeout=TIMEOUT).stdout
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{where} naming a FIFO: load_scene still waits after {TIMEOUT} s")
+    assert f'{where}: "{tmp_path / "pipe"}" is not a regular file' in out, out
+
+
 def test_a_path_too_long_says_it_cannot_open_the_scene_file():
     with pytest.raises(ValueError, match="cannot open the scene file") as e:
         lumen_cpp.load_scene("a" * 5000 + ".json")

@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -365,6 +368,41 @@ def test_malformed_files_name_the_problem(tmp_path, edit, message):
     edit(b.doc)
     msg = error_of(b.write(tmp_path / "bad.gltf"))
     assert msg.startswith(str(tmp_path / "bad.gltf") + ": ") and message in msg, msg
+
+
+def test_a_node_hierarchy_deeper_than_1000_levels_is_refused(tmp_path):
+    # (each level was a call: 10,000 levels overflowed the stack, a crash)
+    b = small(tmp_path)
+    b.doc["nodes"] = [{"children": [i + 1]} for i in range(10000)] + [{"mesh": 0}]
+    b.doc["scenes"] = [{"nodes": [0]}]
+    msg = error_of(b.write(tmp_path / "deep.gltf"))
+    assert msg.endswith("deep.gltf: nodes[1000]: lies deeper than 1000 levels of the node hierarchy"), msg
+    b.doc["nodes"] = [{"children": [i + 1]} for i in range(999)] + [{"mesh": 0}]
+    assert lumen_cpp.load_scene(b.write(tmp_path / "deep_enough.gltf")).object_count == 1
+
+
+def load_in_a_subprocess(path, seconds=30):
+    """load_scene(path) in a child process: its message, or a failure if it hangs."""
+    code = "import sys, lumen_cpp\ntry:\n    lumen_cpp.load_scene(sys.argv[1])\nexcept ValueError as e:\n    print(e)\n"
+    try:
+        return subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                              timeout=seconds).stdout.strip()
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"load_scene({path}) still waits after {seconds} s")
+
+
+def test_a_fifo_named_as_a_buffer_or_an_image_is_refused_not_waited_on(tmp_path):
+    os.mkfifo(tmp_path / "pipe.bin")
+    b = small(tmp_path)
+    doc = json.loads(b.gltf_bytes())
+    doc["buffers"][0]["uri"] = "pipe.bin"
+    (tmp_path / "buffer.gltf").write_text(json.dumps(doc))
+    msg = load_in_a_subprocess(tmp_path / "buffer.gltf")
+    assert "buffer.gltf: not a valid glTF file" in msg and "pipe.bin" in msg, msg
+    b.doc["meshes"][0]["primitives"][0]["material"] = b.add_material(
+        pbrMetallicRoughness={"baseColorTexture": {"index": b.add_texture(b._list("images", {"uri": "pipe.bin"}))}})
+    msg = load_in_a_subprocess(b.write(tmp_path / "image.gltf"))
+    assert "image.gltf" in msg and "pipe.bin" in msg, msg
 
 
 def test_not_json_and_missing_files(tmp_path):
