@@ -1,6 +1,7 @@
 #include "brdf.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -35,7 +36,8 @@ void evaluate_brdf(const Material& m, const vec3* wi, const vec3* wo, const vec3
       continue;
     }
     Lobes l = m.lobes(d);
-    out[i] = bins > 0 ? sm.brdf(m, l, rgb(1.0f), sampling) : m.brdf(l);
+    // (saturated at the largest float where a reflectance up to 1e30 times a sharp lobe overflows)
+    out[i] = glm::min(bins > 0 ? sm.brdf(m, l, rgb(1.0f), sampling) : m.brdf(l), rgb(std::numeric_limits<float>::max()));
   }
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 #include "batched_lighting.h"
 #include "parallel.h"
@@ -527,11 +528,16 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   }
 
   // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row).
+  // Radiance beyond the float range (every number of a scene may reach 1e30: their products
+  // overflow) saturates at the largest float, as the image's pixels stay finite.
   static_assert(sizeof(rgb) == 3 * sizeof(float), "rgb is three packed floats");
+  constexpr float kLargest = std::numeric_limits<float>::max();
   if (spp == 1) {
-    for (int y = 0; y < h; ++y)
-      std::copy_n(&sc.radiance[size_t(y) * w].x, size_t(w) * 3,
-                  image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3);
+    for (int y = 0; y < h; ++y) {
+      const float* from = &sc.radiance[size_t(y) * w].x;
+      float* to = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3;
+      for (size_t k = 0; k < size_t(w) * 3; ++k) to[k] = std::min(from[k], kLargest);
+    }
     return rays_traced;
   }
   const float inv_spp = 1.0f / float(spp);
@@ -540,9 +546,9 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       rgb sum(0.0f);
       for (int s = 0; s < spp; ++s) sum += sc.radiance[(size_t(y) * w + x) * spp + s];
       float* px = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0 + x)) * 3;
-      px[0] = sum.x * inv_spp;
-      px[1] = sum.y * inv_spp;
-      px[2] = sum.z * inv_spp;
+      px[0] = std::min(sum.x * inv_spp, kLargest);
+      px[1] = std::min(sum.y * inv_spp, kLargest);
+      px[2] = std::min(sum.z * inv_spp, kLargest);
     }
   return rays_traced;
 }

@@ -343,3 +343,18 @@ TEST(Fresnel, RandomArgumentsFinite) {
   }
   EXPECT_EQ(bad, 0);
 }
+
+// The loader takes η in (0, 1e7]: an η whose square underflows (below ~1e-19, to 0 below ~3e-23)
+// once made Schlick's sin²φ/η² a 0/0 at normal incidence (a NaN). Every form stays in [0, 1] over
+// the whole range, and tends to 1 as η → 0 (F0 → 1).
+TEST(Fresnel, TheSmallestAndLargestIndicesStayInTheUnitInterval) {
+  for (float eta : {1e-38f, 1e-30f, 3e-23f, 1e-23f, 1e-19f, 1e-12f, 1e-6f, 1e6f, 1e7f})
+    for (int i = 0; i <= 100; ++i) {
+      const float c = float(i) / 100.0f;
+      for (float f : {fresnel_dielectric(c, eta), fresnel_schlick_dielectric(c, eta), fresnel_conductor(c, eta, 0.0f),
+                      fresnel_schlick(c, fresnel_f0(eta))}) {
+        EXPECT_TRUE(std::isfinite(f) && f >= 0.0f && f <= 1.0f) << "eta " << eta << " c " << c << ": " << f;
+        if (eta <= 1e-6f || eta >= 1e6f) EXPECT_GT(f, 0.99f) << "eta " << eta << " c " << c;
+      }
+    }
+}

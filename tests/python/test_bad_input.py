@@ -796,6 +796,25 @@ def test_a_fifo_named_as_a_mesh_or_a_texture_is_refused_not_waited_on(tmp_path, 
     assert f'{where}: "{tmp_path / "pipe"}" is not a regular file' in out, out
 
 
+@pytest.mark.parametrize("spp", [1, 4])
+@pytest.mark.parametrize("light", [None, {"type": "point", "position": [0, 0, 3], "intensity": 1e30},
+                                   {"type": "area", "shape": "rectangle", "radiance": 1e30,  # (facing the wall)
+                                    "transform": {"scale": 0.5, "translate": [0, 0, 2], "rotate_deg": [180, 0, 0]}}],
+                         ids=["ambient", "point", "area"])
+def test_radiance_beyond_the_float_range_saturates_at_the_largest_float(spp, light):
+    # (each number within 1e30, their product not: the pixels were inf)
+    d = base()
+    d["render"]["spp"] = spp
+    d["materials"]["white"]["kd"] = [1e30] * 3
+    d["ambient"] = [1e30] * 3 if light is None else [0, 0, 0]
+    d["lights"] = [light] if light else []
+    img = np.asarray(lumen_cpp.render(lumen_cpp.load_scene(d)))
+    assert np.isfinite(img).all()
+    assert img.max() == np.finfo(np.float32).max
+    f = lumen_cpp.brdf({"model": "microfacet", "roughness": 0, "ks": 1e30}, [0, 0.6, 0.8], [0, -0.6, 0.8], [0, 0, 1])
+    assert np.isfinite(f).all() and f.max() == np.finfo(np.float32).max
+
+
 def test_a_path_too_long_says_it_cannot_open_the_scene_file():
     with pytest.raises(ValueError, match="cannot open the scene file") as e:
         lumen_cpp.load_scene("a" * 5000 + ".json")

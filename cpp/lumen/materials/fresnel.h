@@ -49,13 +49,14 @@ inline float fresnel_f0_conductor(float eta, float k) {
 }
 
 // Schlick for a dielectric, valid on both sides of the interface: for η < 1 it is evaluated at
-// the transmitted angle, and total internal reflection gives 1.
+// the transmitted angle, and total internal reflection, sin²φ ≥ η², gives 1 (compared as
+// products: where η² underflows, sin²φ/η² was 0/0 at normal incidence, a NaN).
 inline float fresnel_schlick_dielectric(float c, float eta) {
   c = std::clamp(std::fabs(c), 0.0f, 1.0f);
   if (eta < 1.0f) {
-    float sin2_t = (1.0f - c * c) / (eta * eta);
-    if (sin2_t >= 1.0f) return 1.0f;
-    c = std::sqrt(1.0f - sin2_t);
+    const float sin2 = 1.0f - c * c, eta2 = eta * eta;
+    if (sin2 >= eta2) return 1.0f;
+    c = std::sqrt(1.0f - sin2 / eta2);
   }
   return fresnel_schlick(c, fresnel_f0(eta));
 }
