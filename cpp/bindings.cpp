@@ -175,7 +175,8 @@ py::object render(const Scene& scene_in, std::optional<int> width, std::optional
   if (ray_packets) r.ray_packets = *ray_packets;
   if (shadows) r.shadows = *shadows;
   if (seed) {
-    if (*seed < 0 || *seed > (1LL << 53)) throw lumen::SceneError("seed: must be in [0, 2^53]");
+    if (*seed < 0 || *seed > (1LL << 53))
+      throw lumen::SceneError("render(): render.seed: must be in [0, 2^53], got " + std::to_string(*seed));
     r.seed = uint64_t(*seed);
   }
   if (shading) r.shading = lumen::parse_shading_mode(*shading, "shading");

@@ -1,6 +1,7 @@
 #include "json_reader.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "errors.h"
@@ -17,9 +18,19 @@ static const char* type_name(const nlohmann::json& j) {
 }
 
 std::string show_number(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
+  // The fewest digits (6 at least) that read back as x, as a float where x is one (a value the
+  // core computed in float): a roughness of 1.0000001 is not "1", a float 1e-33 not 9.99999932e-34.
+  const bool single = double(float(x)) == x;
+  std::string shown;
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::ostringstream s;
+    s.precision(digits);
+    s << x;
+    shown = s.str();
+    const char* text = shown.c_str();
+    if (!std::isfinite(x) || (single ? double(std::strtof(text, nullptr)) : std::strtod(text, nullptr)) == x) break;
+  }
+  return shown;
 }
 
 std::string show_text(const std::string& text) {

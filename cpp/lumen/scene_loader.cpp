@@ -191,8 +191,13 @@ struct Loader {
       m.triangles.push_back(tri);
     }
     if (m.triangles.empty()) idx.fail("the mesh has no triangles");
+    auto as_many_rows = [&](const JsonField& a, const NumericArray& rows) {  // (an empty one is no exception)
+      if (rows.rows != v.rows)
+        a.fail("must have as many rows as vertices (" + std::to_string(v.rows) + "), got " + std::to_string(rows.rows));
+    };
     if (auto nf = f.find("normals")) {
       NumericArray n = matrix(*nf, 3);
+      as_many_rows(*nf, n);
       for (size_t i = 0; i < n.rows; ++i) {
         vec3 nv(float(n.values[3 * i]), float(n.values[3 * i + 1]), float(n.values[3 * i + 2]));
         float len = glm::length(nv);
@@ -201,6 +206,7 @@ struct Loader {
     }
     if (auto uf = f.find("uvs")) {
       NumericArray u = matrix(*uf, 2);
+      as_many_rows(*uf, u);
       for (size_t i = 0; i < u.rows; ++i) m.uvs.push_back(vec2(float(u.values[2 * i]), float(u.values[2 * i + 1])));
     }
     m.validate(source + ": " + f.path());

@@ -92,9 +92,14 @@ def render(scene: _SceneSource, *, progress: _Progress = None, report: bool = Fa
     for key, value in overrides.items():
         if key in ("shading", "shadows", "ray_packets"):
             continue
+        where = {"width": "image.width", "height": "image.height"}.get(key, f"render.{key}")
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            where = {"width": "image.width", "height": "image.height"}.get(key, f"render.{key}")
             raise ValueError(f"render(): {where}: must be an integer, got {value!r}")
+        bits = 63 if key == "seed" else 31  # (a C long long, or int: the core checks the ranges within)
+        if not -2**bits <= int(value) < 2**bits:
+            raise ValueError(f"render(): {where}: {int(value)} is out of range")
+    if "shading" in overrides and not isinstance(overrides["shading"], str):
+        raise ValueError(f'render(): render.shading: must be "flat", "gouraud" or "phong", got {overrides["shading"]!r}')
     for key in ("shadows", "ray_packets"):
         if key in overrides and not isinstance(overrides[key], (bool, np.bool_)):
             raise ValueError(f"render(): render.{key}: must be true or false, got {overrides[key]!r}")

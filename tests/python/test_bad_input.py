@@ -310,7 +310,7 @@ CASES += [
 # --- scales past float's reach: the message gives the determinant, not "0" ------------------
 CASES += [
     bad("objects[0].transform", {"scale": 1e14}, id="transform:scale 1e14", also=("inf",)),
-    bad("objects[0].transform", {"scale": 1e-11}, id="transform:scale 1e-11", also=("1e-33",)),
+    bad("objects[0].transform", {"scale": 1e-11}, id="transform:scale 1e-11", also=("determinant 9.999999e-34",)),
 ]
 
 # --- transforms -----------------------------------------------------------------------------
@@ -349,6 +349,13 @@ CASES += [
          "objects[2].indices[0][2]", ("must be an integer", "1.5")),
     Case("mesh:list no triangles", add_object(mesh(vertices=TRIANGLE, indices=[])),
          "objects[2].indices", ("no triangles",)),
+    Case("mesh:list empty normals", add_object(mesh(vertices=TRIANGLE, indices=[[0, 1, 2]], normals=[])),
+         "objects[2].normals", ("as many rows as vertices (3), got 0",)),
+    Case("mesh:numpy empty uvs",
+         add_object(mesh(vertices=np_tri, indices=[[0, 1, 2]], uvs=lambda: np.zeros((0, 2), np.float32))),
+         "objects[2].uvs", ("as many rows as vertices (3), got 0",)),
+    Case("mesh:list uvs for 2 of 3 vertices", add_object(mesh(vertices=TRIANGLE, indices=[[0, 1, 2]], uvs=[[0, 0], [1, 0]])),
+         "objects[2].uvs", ("as many rows as vertices (3), got 2",)),
     Case("mesh:numpy nan vertex",
          add_object(mesh(vertices=lambda: np.array([[0, 0, 0], [1, NAN, 0], [0, 1, 0]]),
                          indices=lambda: np.array([[0, 1, 2]]))),
@@ -625,7 +632,8 @@ def scene():
 
 @pytest.mark.parametrize("override", [
     {"width": 0}, {"height": -2}, {"width": 10 ** 6}, {"spp": -1}, {"spp": 0}, {"shading": "toon"},
-    {"threads": -1}, {"seed": -1},
+    {"threads": -1}, {"seed": -1}, {"width": 2 ** 31}, {"spp": 10 ** 12}, {"seed": 2 ** 64}, {"threads": 2 ** 40},
+    {"shading": 1},
 ], ids=lambda o: ",".join(f"{k}={v!r}" for k, v in o.items()))
 def test_render_override_invalid(scene, override):
     (name,) = override
@@ -813,6 +821,18 @@ def test_radiance_beyond_the_float_range_saturates_at_the_largest_float(spp, lig
     assert img.max() == np.finfo(np.float32).max
     f = lumen_cpp.brdf({"model": "microfacet", "roughness": 0, "ks": 1e30}, [0, 0.6, 0.8], [0, -0.6, 0.8], [0, 0, 1])
     assert np.isfinite(f).all() and f.max() == np.finfo(np.float32).max
+
+
+@pytest.mark.parametrize("path, value, shown", [
+    ("materials.white", {"model": "microfacet", "roughness": 1.0000001}, "must be in [0, 1], got 1.0000001"),
+    ("lights[0]", {"type": "spot", "position": [0, 0, 3], "direction": [0, 0, -1], "intensity": 1,
+                   "cutoff_deg": 180.0001}, "got 180.0001"),
+])
+def test_a_value_just_out_of_range_is_shown_with_the_digits_that_make_it_so(path, value, shown):
+    # (shown to 6 digits, they read "must be in [0, 1], got 1")
+    d = base()
+    put(path, value)(d)
+    expect_value_error(lambda: lumen_cpp.load_scene(d), shown)
 
 
 def test_a_path_too_long_says_it_cannot_open_the_scene_file():
