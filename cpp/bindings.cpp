@@ -248,9 +248,12 @@ py::array_t<float> brdf(const py::dict& material, const Directions3& wi, const D
 using ImageArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 lumen::Image to_image(const ImageArray& a, const char* fn) {
-  if (a.ndim() != 3 || a.shape(2) != 3)
-    throw std::invalid_argument(std::string(fn) + ": expected an (H, W, 3) array, got shape with " +
-                                std::to_string(a.ndim()) + " dimensions");
+  if (a.ndim() != 3 || a.shape(2) != 3 || a.shape(0) < 1 || a.shape(1) < 1) {
+    std::string shape;
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+    throw std::invalid_argument(std::string(fn) + ": expected an (H, W, 3) array of at least one pixel, got shape (" +
+                                shape + (a.ndim() == 1 ? ",)" : ")"));
+  }
   lumen::Image img;
   img.height = int(a.shape(0));
   img.width = int(a.shape(1));

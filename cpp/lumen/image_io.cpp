@@ -136,6 +136,8 @@ void check_output_path(const std::string& path) {
   fs::path dir = fs::path(path).parent_path();
   if (!dir.empty() && !fs::is_directory(dir))
     throw ImageWriteError("cannot write \"" + path + "\": folder \"" + dir.string() + "\" does not exist");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw ImageWriteError("cannot write \"" + path + "\": it is a folder");
 }
 
 void save_image(const Image& image, const std::string& path, const ToneMapping& png) {

@@ -114,7 +114,10 @@ bool JsonField::boolean() const {
 
 std::string JsonField::string() const {
   if (!j_->is_string()) fail(std::string("must be a string, got ") + type_name(*j_));
-  return j_->get<std::string>();
+  std::string s = j_->get<std::string>();
+  // (a file name would be read up to it, and a message cut there)
+  if (s.find('\0') != std::string::npos) fail("must not contain a NUL character");
+  return s;
 }
 
 std::string JsonField::one_of(std::initializer_list<const char*> choices) const {

@@ -46,7 +46,8 @@ def load_scene(path_or_dict: _FilePath | Mapping[str, Any], base_dir: _FilePath 
     Unknown keys are reported as warnings (UserWarning); bad values raise ValueError.
     """
     if isinstance(path_or_dict, Mapping):
-        scene = _core.load_scene_dict(dict(path_or_dict), os.fspath(base_dir) if base_dir else os.getcwd())
+        folder = _checked_path(base_dir, "load_scene: base_dir") if base_dir else os.getcwd()
+        scene = _core.load_scene_dict(dict(path_or_dict), folder)
     elif isinstance(path_or_dict, (str, os.PathLike)):
         scene = _core.load_scene_file(_checked_path(path_or_dict, "load_scene"))
     else:

@@ -737,6 +737,20 @@ def test_save_image_missing_folder(image, tmp_path, ext):
     assert not target.parent.exists() and list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("ext", [".png", ".npy", ".exr"])
+def test_save_image_onto_a_folder_says_so(image, tmp_path, ext):
+    (tmp_path / f"out{ext}").mkdir()
+    with pytest.raises(OSError, match="it is a folder"):  # (it said "Success")
+        lumen_cpp.save_image(image, tmp_path / f"out{ext}")
+    assert [p.name for p in tmp_path.iterdir()] == [f"out{ext}"]
+
+
+@pytest.mark.parametrize("shape", [(1, 1, 4), (0, 0, 3), (0, 4, 3)], ids=str)
+def test_encode_png_refuses_what_is_not_an_image_of_one_pixel_or_more(shape):
+    from lumen_cpp import _core
+    expect_value_error(lambda: _core.encode_png(np.zeros(shape, np.float32)), "encode_png", f"got shape {shape}")
+
+
 @pytest.mark.parametrize("name", ["out.bmp", "out.jpeg", "out"])
 def test_save_image_unknown_extension(image, tmp_path, name):
     with pytest.raises(ValueError, match="png"):
@@ -833,6 +847,13 @@ def test_a_value_just_out_of_range_is_shown_with_the_digits_that_make_it_so(path
     d = base()
     put(path, value)(d)
     expect_value_error(lambda: lumen_cpp.load_scene(d), shown)
+
+
+def test_a_nul_in_a_dicts_file_name_or_in_base_dir_is_refused():
+    d = base()
+    d["objects"].append({"type": "mesh", "file": "a\0b.obj", "material": "white"})
+    expect_value_error(lambda: lumen_cpp.load_scene(d), "objects[2].file: must not contain a NUL character")
+    expect_value_error(lambda: lumen_cpp.load_scene(base(), base_dir="/tmp\0x"), "base_dir", "NUL")
 
 
 def test_a_path_too_long_says_it_cannot_open_the_scene_file():
