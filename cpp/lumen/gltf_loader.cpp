@@ -505,9 +505,16 @@ struct Translator {
       fail(cw + ".perspective.zfar", "must be greater than znear, got " + show(p.zfar));
     if (!(p.aspectRatio >= 0.0 && p.aspectRatio <= 1e4))
       fail(cw + ".perspective.aspectRatio", "must be in (0, 1e4], got " + show(p.aspectRatio));
-    const dvec3 eye(world[3]), forward = glm::normalize(dmat3(world) * dvec3(0, 0, -1));
+    // Its axes through the node's transform: none where that squashes them (a scale of 0).
+    const dvec3 eye(world[3]), axis = dmat3(world) * dvec3(0, 0, -1), up_axis = dmat3(world) * dvec3(0, 1, 0);
+    const double det = glm::determinant(dmat3(world));
+    if (!(std::fabs(det) >= 1e-30) || !std::isfinite(det) || !(glm::length(glm::cross(axis, up_axis)) > 0.0)) {
+      warn(where, "its node's transform is singular (a scale of 0?): the default framing is used");
+      return;
+    }
+    const dvec3 forward = glm::normalize(axis);
     camera = {{"eye", vec3_json(eye)}, {"target", vec3_json(eye + forward)},
-              {"up", vec3_json(glm::normalize(dmat3(world) * dvec3(0, 1, 0)))},
+              {"up", vec3_json(glm::normalize(up_axis))},
               {"fov_deg", p.yfov * 180.0 / kPi}, {"near", p.znear}};
     if (p.zfar > 0.0) camera["far"] = p.zfar;
     // The longer side 512 pixels; the shorter from the aspect ratio (width / height).

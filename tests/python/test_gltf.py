@@ -381,6 +381,17 @@ def test_a_node_hierarchy_deeper_than_1000_levels_is_refused(tmp_path):
     assert lumen_cpp.load_scene(b.write(tmp_path / "deep_enough.gltf")).object_count == 1
 
 
+def test_a_camera_whose_node_scales_it_to_nothing_gives_way_to_the_default_framing(tmp_path):
+    # (its direction was normalize(0): "camera.target[0]: must be a finite number, got -nan")
+    b = small(tmp_path)
+    b.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}]
+    b.add_node(camera=0, translation=[0, 0, 5], scale=[0, 0, 0])
+    with pytest.warns(UserWarning, match=r"nodes\[1\]\.camera: its node's transform is singular"):
+        sc = lumen_cpp.load_scene(b.write(tmp_path / "flat_camera.gltf"))
+    img = np.asarray(lumen_cpp.render(sc, width=32, height=32))
+    assert np.isfinite(img).all() and img.max() > 0
+
+
 def load_in_a_subprocess(path, seconds=30):
     """load_scene(path) in a child process: its message, or a failure if it hangs."""
     code = "import sys, lumen_cpp\ntry:\n    lumen_cpp.load_scene(sys.argv[1])\nexcept ValueError as e:\n    print(e)\n"
