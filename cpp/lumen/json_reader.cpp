@@ -19,7 +19,7 @@ static const char* type_name(const nlohmann::json& j) {
 
 std::string show_number(double x) {
   // The fewest digits (6 at least) that read back as x, as a float where x is one (a value the
-  // core computed in float): a roughness of 1.0000001 is not "1", a float 1e-33 not 9.99999932e-34.
+  // core computed in float): a roughness of 1.0000001 is not "1", and 1e-33f not 1.00000002e-33.
   const bool single = double(float(x)) == x;
   std::string shown;
   for (int digits = 6; digits <= 17; ++digits) {
