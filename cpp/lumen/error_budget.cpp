@@ -311,7 +311,9 @@ Aliasing measure_aliasing(const PixelBuffer& one, const PixelBuffer& four,
     const double d14 = r14 * r14, d416 = r416 * r416, d116 = r116 * r116;
     const double e1 = 0.5 * (d14 + d116 - d416), e4 = 0.5 * (d14 + d416 - d116), e16 = 0.5 * (d116 + d416 - d14);
     if (e1 > 0.0 && e4 > 0.0) {
-      a.e1 = std::sqrt(e1), a.e4 = std::sqrt(e4);
+      // (sixteen samples err no more than four: r₄₁₆² = e₄² + e₁₆² ≤ 2·e₄², a floor under e₄ where
+      // the differences read e₁₆ > e₄: lights.json at 128 x 80, seed 3, e₄ 0.084 for 0.15-0.27)
+      a.e1 = std::sqrt(e1), a.e4 = std::max(std::sqrt(e4), r416 / std::sqrt(2.0));
       a.beta = e16 > 0.0 ? rate_over_four_times(a.e4, std::sqrt(e16)) : 1.0;
       return a;
     }

@@ -105,8 +105,9 @@ ShadingMode choose_shading(const Scene& scene, size_t o, const ScreenFootprint& 
 // independent errors: e₁² = (r₁₄² + r₁₁₆² − r₄₁₆²)/2, and so on. The one sample sits at the
 // pixel's centre, which errs less than stratified samples on smooth shading (cornell.json:
 // 0.022 at one sample, 0.028 at two), so it is not on their curve: the curve is then e₄'s,
-// e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆). Where the differences are not those
-// of independent errors (e₁² or e₄² would be ≤ 0), the model above.
+// e(s) = e₄·(s/4)^(-β) from 2 samples on, β = log₄(e₄/e₁₆), and e₄ at least r₄₁₆/√2 (sixteen
+// samples err no more than four). Where the differences are not those of independent errors (e₁²
+// or e₄² would be ≤ 0), the model above.
 // `budget` and `noise` are those the choice is made with (fewest_samples): where the area lights'
 // noise takes most of a pooled budget, the two rates' counts meet (cornell_area.json at 128²,
 // ε = 0.1: 4 samples either way, where the pixels' share alone would have asked the render).

@@ -148,6 +148,26 @@ TEST(ErrorBudget, TheCentredSampleAndTheStratifiedCurveComeApart) {
   EXPECT_GT(fewest_samples(curve, 0.06f), 1);
 }
 
+// Where the three differences read sixteen samples as erring more than four (as noise in a few
+// hundred pixels may: lights.json at 128 x 80, seed 3, read e₄ 0.084 and e₁₆ 0.19, and chose 6
+// samples that erred 0.113 for a budget of 0.1), e₄ is at least r₄₁₆/√2: e₁₆ ≤ e₄.
+TEST(ErrorBudget, SixteenSamplesErrNoMoreThanFour) {
+  auto render = [](double e, int bit) {
+    PixelBuffer out(768, 1.0f);
+    for (size_t i = 0; i < out.size(); ++i) out[i] += float(((i >> bit) & 1) ? e : -e);
+    return out;
+  };
+  const PixelBuffer one = render(0.3, 0), four = render(0.08, 1), sixteen = render(0.19, 2);
+  const Aliasing a = measure_aliasing(one, four, sixteen, {});
+  const double r416 = std::sqrt(0.08 * 0.08 + 0.19 * 0.19);  // (to ~1%: relative to the level)
+  EXPECT_NEAR(a.e4, r416 / std::sqrt(2.0), 0.02 * r416);
+  EXPECT_GE(a.at(16.0), a.e4 / 4.0 - 1e-12);  // β ≤ 1 from there
+  EXPECT_GT(fewest_samples(a, 0.1f), 6);
+  // Where sixteen err less, as they should, the three differences stand.
+  const Aliasing b = measure_aliasing(one, four, render(0.03, 2), {});
+  EXPECT_NEAR(b.e4, 0.08, 0.03 * 0.08);  // (the differences relative to levels of √(1 + e²))
+}
+
 // The relative standard error of a mean square difference: none where every pixel differs alike,
 // 1 where one pixel holds it all, about 1/√k where k do.
 TEST(ErrorBudget, TheDifferenceIsUncertainWhereFewPixelsHoldIt) {
