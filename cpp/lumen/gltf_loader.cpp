@@ -41,8 +41,8 @@ bool keep_encoded_image(tinygltf::Image* image, int, std::string*, std::string*,
   return true;
 }
 
-// tinygltf's file callbacks for the buffers and images a glTF names, regular files only (its
-// own open the file: a FIFO would wait for a writer, and the load hang).
+// tinygltf's file callbacks for the buffers and images a glTF names, regular files only (its own
+// callbacks open the file to see that it exists: a FIFO would wait for a writer, and the load hang).
 bool regular_file_exists(const std::string& path, void*) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
