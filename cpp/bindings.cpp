@@ -89,7 +89,13 @@ nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::strin
   if (py::isinstance<py::float_>(h) || py::hasattr(h, "__float__") && !py::isinstance<py::str>(h) &&
                                            !py::isinstance<py::dict>(h) && !py::isinstance<py::sequence>(h)) {
     if (is_numpy_bool(h)) return h.cast<bool>();
-    return h.cast<double>();
+    try {
+      return h.cast<double>();
+    } catch (const std::exception&) {  // (its __float__ raised, or gave no float)
+      PyErr_Clear();
+      throw lumen::SceneError(path + ": cannot be read as a number (its __float__ fails): a " +
+                              std::string(py::str(py::type::of(h).attr("__name__"))));
+    }
   }
   if (py::isinstance<py::str>(h)) return utf8_text(h, path);
   if (py::isinstance<py::dict>(h)) {

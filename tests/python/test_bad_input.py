@@ -856,6 +856,16 @@ def test_a_nul_in_a_dicts_file_name_or_in_base_dir_is_refused():
     expect_value_error(lambda: lumen_cpp.load_scene(base(), base_dir="/tmp\0x"), "base_dir", "NUL")
 
 
+def test_a_value_whose_float_conversion_fails_names_its_field():
+    class Broken:
+        def __float__(self):
+            raise ZeroDivisionError("no")
+
+    d = base()
+    d["camera"]["fov_deg"] = Broken()  # (pybind's RuntimeError "Unable to cast Python instance")
+    expect_value_error(lambda: lumen_cpp.load_scene(d), "camera.fov_deg: cannot be read as a number")
+
+
 def test_a_path_too_long_says_it_cannot_open_the_scene_file():
     with pytest.raises(ValueError, match="cannot open the scene file") as e:
         lumen_cpp.load_scene("a" * 5000 + ".json")
