@@ -749,11 +749,10 @@ Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress)
       }
     }
     // The 16-sample pass where it may change the choice below: at its budget, with the lights'
-    // noise (of one point a sample).
+    // noise (of one point a sample; without sampled lights, `pooled` is the pixels' share).
     const double pass_share = double(one.width) * one.height / (double(scene.render.width) * scene.render.height);
-    const bool sixteen_needed = sampled_lights ? sixteen_samples_needed(one.pixels, four.pixels, pooled, pass_share, noise)
-                                               : sixteen_samples_needed(one.pixels, four.pixels, pixels, pass_share);
-    const Image sixteen = sixteen_needed ? render_frame(sixteen_pass, nullptr, {}, nullptr, {}) : Image{};
+    const Image sixteen = sixteen_samples_needed(one.pixels, four.pixels, pooled, pass_share, noise)
+                              ? render_frame(sixteen_pass, nullptr, {}, nullptr, {}) : Image{};
     aliasing = measure_aliasing(one.pixels, four.pixels, sixteen.pixels,
                                 emitter_outline_error(chosen, transforms, image_mean_square));
     aliasing.area = double(kMeasuringFootprint) * kMeasuringFootprint / double(divisor * divisor);

@@ -373,12 +373,13 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   }
   // The batched samples start with their material's emission and ambient (reconstruct_tile); a
   // textured one's, with its texel's kd where ka follows it, is found here.
-  for (SampleBatch& b : sc.batches)
-    for (size_t i = 0; f.textured_batch && i < b.size(); ++i)
-      if (f.scene->materials[b.material[i]].textured()) {
-        const rgb c = emission_and_ambient(f, b.material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
-        b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
-      }
+  if (f.textured_batch)
+    for (SampleBatch& b : sc.batches)
+      for (size_t i = 0; i < b.size(); ++i)
+        if (f.scene->materials[b.material[i]].textured()) {
+          const rgb c = emission_and_ambient(f, b.material[i], rgb(b.kd_r[i], b.kd_g[i], b.kd_b[i]));
+          b.rad_r[i] = c.x, b.rad_g[i] = c.y, b.rad_b[i] = c.z;
+        }
 
   // FrameShading::measure_lights: what each light adds to the samples' radiance (before fog,
   // which can only dim it), squared and summed: the radiance kept before the light, compared after.
@@ -519,6 +520,11 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
 
   for (const SampleBatch& b : sc.batches)
     for (size_t i = 0; i < b.size(); ++i) sc.radiance[b.sample[i]] = rgb(b.rad_r[i], b.rad_g[i], b.rad_b[i]);
+  // Radiance beyond the float range (every number of a scene may reach 1e30: their products
+  // overflow) saturates at the largest float, before the fog (whose 0 · inf was a NaN) and the
+  // average: the image's pixels stay finite.
+  constexpr float kLargest = std::numeric_limits<float>::max();
+  for (size_t i = 0; i < max_samples; ++i) sc.radiance[i] = glm::min(sc.radiance[i], rgb(kLargest));
 
   if (scene.fog.mode != Fog::Mode::none) {
     auto fog = [&](uint32_t sample, vec3 p) { sc.radiance[sample] = scene.fog.apply(sc.radiance[sample], glm::length(p)); };
@@ -527,17 +533,13 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       for (size_t i = 0; i < b.size(); ++i) fog(b.sample[i], vec3(b.px[i], b.py[i], b.pz[i]));
   }
 
-  // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row).
-  // Radiance beyond the float range (every number of a scene may reach 1e30: their products
-  // overflow) saturates at the largest float, as the image's pixels stay finite.
+  // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row; a
+  // sum of saturated samples may overflow again: the mean saturates too).
   static_assert(sizeof(rgb) == 3 * sizeof(float), "rgb is three packed floats");
-  constexpr float kLargest = std::numeric_limits<float>::max();
   if (spp == 1) {
-    for (int y = 0; y < h; ++y) {
-      const float* from = &sc.radiance[size_t(y) * w].x;
-      float* to = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3;
-      for (size_t k = 0; k < size_t(w) * 3; ++k) to[k] = std::min(from[k], kLargest);
-    }
+    for (int y = 0; y < h; ++y)
+      std::copy_n(&sc.radiance[size_t(y) * w].x, size_t(w) * 3,
+                  image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3);
     return rays_traced;
   }
   const float inv_spp = 1.0f / float(spp);

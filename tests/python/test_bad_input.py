@@ -833,6 +833,10 @@ def test_radiance_beyond_the_float_range_saturates_at_the_largest_float(spp, lig
     img = np.asarray(lumen_cpp.render(lumen_cpp.load_scene(d)))
     assert np.isfinite(img).all()
     assert img.max() == np.finfo(np.float32).max
+    # under a fog that hides part of the wall: 0 · inf was a NaN there
+    d["fog"] = {"mode": "linear", "start": 0, "end": 5.2, "colour": [0.5, 0.5, 0.5]}
+    img = np.asarray(lumen_cpp.render(lumen_cpp.load_scene(d)))
+    assert np.isfinite(img).all() and img.max() > 1e35  # (the wall's corners, beyond 5.2, wholly fog)
     f = lumen_cpp.brdf({"model": "microfacet", "roughness": 0, "ks": 1e30}, [0, 0.6, 0.8], [0, -0.6, 0.8], [0, 0, 1])
     assert np.isfinite(f).all() and f.max() == np.finfo(np.float32).max
 
