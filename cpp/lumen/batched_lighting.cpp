@@ -4,6 +4,7 @@
 #include <array>
 #include <limits>
 
+#include "light_group.h"
 #include "simd.h"
 
 namespace lumen {
@@ -118,38 +119,6 @@ SurfaceSample SampleBatch::surface(size_t i) const {
 using namespace simd;
 static_assert(SampleBatch::kLanes % kWidth == 0, "a batch pads its arrays to whole groups");
 
-// glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
-[[gnu::always_inline]] static inline floats clamp01(const floats& x) {
-  const floats lo = select(x < 0.0f, 0.0f, x);
-  return select(floats(1.0f) < lo, 1.0f, lo);
-}
-
-// What one light gives a group of samples: L, the distance, and f·max(0, N·L)·E⊥.
-struct GroupLight {
-  floats Lx, Ly, Lz, distance, r, g, b;
-};
-
-// The light, flattened: a point light's position, intensity and attenuation, or a directional
-// light's direction to it and irradiance.
-struct FlatLight {
-  float x, y, z, e0, e1, e2, a0, a1, a2;
-  explicit FlatLight(const ViewLight& light) {
-    if (const auto* pl = std::get_if<PointLight>(&light.model)) {
-      x = pl->position.x, y = pl->position.y, z = pl->position.z;
-      e0 = pl->intensity.x, e1 = pl->intensity.y, e2 = pl->intensity.z;
-      // 1/d² as 1/(0 + 0·d + 1·d²): the same bits.
-      const Attenuation& at = pl->attenuation;
-      a0 = at.inverse_square ? 0.0f : at.a.x, a1 = at.inverse_square ? 0.0f : at.a.y;
-      a2 = at.inverse_square ? 1.0f : at.a.z;
-    } else {
-      const auto& dl = std::get<DirectionalLight>(light.model);
-      x = -dl.direction.x, y = -dl.direction.y, z = -dl.direction.z;
-      e0 = dl.irradiance.x, e1 = dl.irradiance.y, e2 = dl.irradiance.z;
-      a0 = a1 = a2 = 0.0f;
-    }
-  }
-};
-
 // lobe^n (power.h): squaring in double, every sample through the bits of its n.
 [[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e,
                                                       const floats& lobe) {
@@ -159,80 +128,15 @@ struct FlatLight {
     for (size_t j = 0; j < kWidth && i + j < b.size(); ++j) out[j] = power(out[j], b.n[i + j]);
     return load(out);
   }
+  if (e.uniform) return uniform_power(lobe, e.largest);  // one n for the batch: the same product at every lane
   doubles base = stdx::static_simd_cast<doubles>(lobe), pw = 1.0;
-  if (e.uniform) {  // one n for the batch: the same product at every lane
-    for (int32_t m = e.largest; m != 0; m >>= 1) {
-      if (m & 1) pw *= base;
-      if (m == 1) break;  // (the last square is not used)
-      base *= base;
-    }
-  } else {
-    const int32s m(b.integer_n.data() + i, stdx::element_aligned);
-    for (int bit = 0; (e.largest >> bit) != 0; ++bit) {
-      const doubles set = stdx::static_simd_cast<doubles>((m >> bit) & 1);
-      stdx::where(set != 0.0, pw) = pw * base;
-      base *= base;
-    }
+  const int32s m(b.integer_n.data() + i, stdx::element_aligned);
+  for (int bit = 0; (e.largest >> bit) != 0; ++bit) {
+    const doubles set = stdx::static_simd_cast<doubles>((m >> bit) & 1);
+    stdx::where(set != 0.0, pw) = pw * base;
+    base *= base;
   }
   return stdx::static_simd_cast<floats>(pw);
-}
-
-// Light `light` at the samples [i, i + kWidth) of the batch: the formulas of light.h,
-// lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h, as Material::brdf and
-// reflected() form them.
-template <BatchModel Model, bool Point>
-[[gnu::always_inline]] static inline GroupLight light_group(const SampleBatch& b, size_t i, const FlatLight& light,
-                                                            const SampleBatch::Exponents& e) {
-  GroupLight out;
-  floats Er, Eg, Eb;
-  if (Point) {  // ViewLight::sample_from
-    const floats tx = light.x - load(&b.px[i]), ty = light.y - load(&b.py[i]), tz = light.z - load(&b.pz[i]);
-    const floats d = stdx::sqrt(tx * tx + ty * ty + tz * tz);
-    const auto away = d > 0.0f;
-    out.Lx = select(away, tx / d, 0.0f);
-    out.Ly = select(away, ty / d, 0.0f);
-    out.Lz = select(away, tz / d, 1.0f);
-    out.distance = d;
-    constexpr float kMin = Attenuation::kMinDistance;
-    const floats dd = select(d < kMin, kMin, d);  // std::max(d, kMin)
-    const floats denom = light.a0 + light.a1 * dd + light.a2 * dd * dd;
-    const floats att = 1.0f / select(denom < kMin * kMin, kMin * kMin, denom);
-    Er = light.e0 * att, Eg = light.e1 * att, Eb = light.e2 * att;
-  } else {
-    out.Lx = light.x, out.Ly = light.y, out.Lz = light.z;
-    out.distance = std::numeric_limits<float>::infinity();
-    Er = light.e0, Eg = light.e1, Eb = light.e2;
-  }
-  const floats nx = load(&b.nx[i]), ny = load(&b.ny[i]), nz = load(&b.nz[i]);
-  const floats NoL = nx * out.Lx + ny * out.Ly + nz * out.Lz;
-  const auto lit = NoL > 0.0f;
-  const floats kdr = load(&b.kd_r[i]), kdg = load(&b.kd_g[i]), kdb = load(&b.kd_b[i]);
-  const floats ksr = load(&b.ks_r[i]), ksg = load(&b.ks_g[i]), ksb = load(&b.ks_b[i]);
-  const floats zero(0.0f);
-  if (Model == BatchModel::lambert) {
-    const float diffuse = glm::one_over_pi<float>();
-    out.r = select(lit, (kdr * diffuse + ksr * 0.0f) * Er * NoL, zero);
-    out.g = select(lit, (kdg * diffuse + ksg * 0.0f) * Eg * NoL, zero);
-    out.b = select(lit, (kdb * diffuse + ksb * 0.0f) * Eb * NoL, zero);
-    return out;
-  }
-  // The specular lobe's base: N·H or R·V.
-  const floats vx = load(&b.vx[i]), vy = load(&b.vy[i]), vz = load(&b.vz[i]);
-  floats lobe;
-  if (Model == BatchModel::blinn_phong) {
-    const floats sx = out.Lx + vx, sy = out.Ly + vy, sz = out.Lz + vz;
-    const floats len = stdx::sqrt(sx * sx + sy * sy + sz * sz);
-    lobe = select(len > 1e-12f, clamp01((nx * sx + ny * sy + nz * sz) / len), zero);
-  } else {
-    const floats k = 2.0f * NoL;
-    const floats rx = k * nx - out.Lx, ry = k * ny - out.Ly, rz = k * nz - out.Lz;
-    lobe = clamp01(rx * vx + ry * vy + rz * vz);
-  }
-  const floats specular = lobe_power(b, i, e, lobe) / select(NoL < kMinCosine, kMinCosine, NoL);
-  out.r = select(lit, (kdr * 1.0f + ksr * specular) * Er * NoL, zero);
-  out.g = select(lit, (kdg * 1.0f + ksg * specular) * Eg * NoL, zero);
-  out.b = select(lit, (kdb * 1.0f + ksb * specular) * Eb * NoL, zero);
-  return out;
 }
 
 // Every group of the batch lit by `light`: with Add, its radiance added to rad where it is
@@ -241,12 +145,17 @@ template <BatchModel Model, bool Point, bool Add>
 static void light_groups(SampleBatch& b, const FlatLight& light, const SampleBatch::Exponents& e) {
   const floats zero(0.0f);
   for (size_t i = 0; i < b.size(); i += kWidth) {
-    const GroupLight g = light_group<Model, Point>(b, i, light, e);
+    const GroupSurface<floats> s{load(&b.px[i]),   load(&b.py[i]),   load(&b.pz[i]),   load(&b.nx[i]),
+                                 load(&b.ny[i]),   load(&b.nz[i]),   load(&b.vx[i]),   load(&b.vy[i]),
+                                 load(&b.vz[i]),   load(&b.kd_r[i]), load(&b.kd_g[i]), load(&b.kd_b[i]),
+                                 load(&b.ks_r[i]), load(&b.ks_g[i]), load(&b.ks_b[i])};
+    const GroupLight<floats> g =
+        light_group<Model, Point>(s, light, [&](const floats& lobe) { return lobe_power(b, i, e, lobe); });
     if (Add) {
-      const auto reflects = (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);
-      store(load(&b.rad_r[i]) + select(reflects, g.r, zero), &b.rad_r[i]);
-      store(load(&b.rad_g[i]) + select(reflects, g.g, zero), &b.rad_g[i]);
-      store(load(&b.rad_b[i]) + select(reflects, g.b, zero), &b.rad_b[i]);
+      const auto lit = reflects(g);
+      store(load(&b.rad_r[i]) + select(lit, g.r, zero), &b.rad_r[i]);
+      store(load(&b.rad_g[i]) + select(lit, g.g, zero), &b.rad_g[i]);
+      store(load(&b.rad_b[i]) + select(lit, g.b, zero), &b.rad_b[i]);
     } else {
       store(g.Lx, &b.Lx[i]), store(g.Ly, &b.Ly[i]), store(g.Lz, &b.Lz[i]), store(g.distance, &b.distance[i]);
       store(g.r, &b.out_r[i]), store(g.g, &b.out_g[i]), store(g.b, &b.out_b[i]);
@@ -258,7 +167,7 @@ template <bool Add>
 static void light_groups(SampleBatch& b, const ViewLight& light) {
   const FlatLight flat(light);
   const SampleBatch::Exponents& e = b.exponents();
-  const bool point = std::holds_alternative<PointLight>(light.model);
+  const bool point = flat.point;
   using M = BatchModel;
   switch (b.model) {
     case M::lambert:

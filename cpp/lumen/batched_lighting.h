@@ -25,6 +25,29 @@ float specular_exponent(const Material& m);
 // Whether a light can light a batch (point and directional lights).
 bool batchable(const ViewLight& light);
 
+// The light, flattened: a point light's position, intensity and attenuation, or a directional
+// light's direction to it and irradiance.
+struct FlatLight {
+  float x, y, z, e0, e1, e2, a0, a1, a2;
+  bool point;
+  explicit FlatLight(const ViewLight& light) {
+    point = std::holds_alternative<PointLight>(light.model);
+    if (const auto* pl = std::get_if<PointLight>(&light.model)) {
+      x = pl->position.x, y = pl->position.y, z = pl->position.z;
+      e0 = pl->intensity.x, e1 = pl->intensity.y, e2 = pl->intensity.z;
+      // 1/d² as 1/(0 + 0·d + 1·d²): the same bits.
+      const Attenuation& at = pl->attenuation;
+      a0 = at.inverse_square ? 0.0f : at.a.x, a1 = at.inverse_square ? 0.0f : at.a.y;
+      a2 = at.inverse_square ? 1.0f : at.a.z;
+    } else {
+      const auto& dl = std::get<DirectionalLight>(light.model);
+      x = -dl.direction.x, y = -dl.direction.y, z = -dl.direction.z;
+      e0 = dl.irradiance.x, e1 = dl.irradiance.y, e2 = dl.irradiance.z;
+      a0 = a1 = a2 = 0.0f;
+    }
+  }
+};
+
 // Surface samples of one model, in structure-of-arrays form: the fields of SurfaceSample
 // (without the tangent, which these models do not use), the material's exponent, and where the
 // sample's shadow rays start (before their offset). The arrays only grow: a batch is reused

@@ -365,8 +365,18 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     for (size_t i = 0; i < size_t(w) * 3; i += 64 / sizeof(float)) __builtin_prefetch(row + i, 1);
     __builtin_prefetch(row + size_t(w) * 3 - 1, 1);
   }
-  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows);
+  // Where every light is a point or directional light that casts no shadow here, and nothing
+  // reads the samples after (the fog, the probe's measures), the batched samples are lit as they
+  // are reconstructed, in registers: their radiance straight into sc.radiance.
+  bool lit_in_reconstruction = !f.pilot_pass && !f.measure_lights && scene.fog.mode == Fog::Mode::none;
+  for (const ViewLight& light : f.lights)
+    lit_in_reconstruction = lit_in_reconstruction && batchable(light) && !(f.tracer && light.casts_shadows);
+  sc.lit_in_reconstruction.clear();
+  if (lit_in_reconstruction)
+    for (const ViewLight& light : f.lights) sc.lit_in_reconstruction.emplace_back(light);
   sc.radiance.assign(max_samples, rgb(0.0f));
+  reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows,
+                   lit_in_reconstruction ? &sc.lit_in_reconstruction : nullptr, sc.radiance.data());
   for (size_t si = 0; si < count; ++si) {
     const SurfaceSample& s = sc.surfaces[si];
     if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <type_traits>
 
+#include "light_group.h"
 #include "ray_offset.h"
 #include "shading.h"
 #include "simd.h"
 
 namespace lumen {
+
 
 void material_colours(const Material& m, vec2 uv, float footprint, rgb& kd, rgb& ks) {
   kd = m.kd_texture ? m.kd_texture->sample(uv, footprint * float(std::max(m.kd_texture->levels[0].width,
@@ -139,91 +141,117 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
   if (glm::dot(out.n, out.ng) < 0.0f) out.n = -out.n;
 }
 
-// reconstruct() for the samples of one untextured, Phong-shaded face of a batched model (with a
-// geometric normal: not a sliver), operation for operation, in groups of SIMD lanes (simd.h);
-// each sample starts with the face's emission and ambient. Order: how the raster triangle's
-// vertices map to the face's; Shadows: whether to find shadow_ray_start(). Returns whether every
-// sample is kept (none on the back of a one-sided face).
+// reconstruct() for a group of samples of one untextured, Phong-shaded face of a batched model
+// (with a geometric normal: not a sliver), operation for operation, in SIMD lanes (simd.h).
+template <class F>
+struct ReconstructedGroup {
+  simd::uint32s_for<F> sample;
+  F b0, b1, b2, p0, p1, p2, v0, v1, v2, n0, n1, n2, g0, g1, g2;
+  F l0, l1, l2;  // shadow_ray_start(), if asked for
+  typename F::mask_type kept;  // not on the back of a one-sided face
+};
+
+// The group of the face's samples sample_of[i, i + lanes) (the lanes past them repeat its first).
+// Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
+// shadow_ray_start().
+template <class floats, VertexOrder Order, bool Shadows>
+[[gnu::always_inline]] static inline ReconstructedGroup<floats> reconstruct_group(const FaceRecord& F,
+                                                                                 const uint32_t* sample_of,
+                                                                                 size_t lanes,
+                                                                                 const TileVisibility& vis) {
+  using namespace simd;
+  using doubles = doubles_for<floats>;
+  using uint32s = uint32s_for<floats>;
+  using mask = typename floats::mask_type;
+  ReconstructedGroup<floats> r;
+  const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
+  const uint32s k([&](auto j) { return sample_of[size_t(j) < lanes ? size_t(j) : 0]; });
+  r.sample = k;
+  const doubles x([&](auto j) { return sx[k[j]]; }), y([&](auto j) { return sy[k[j]]; });
+  // surface_barycentrics()
+  const doubles w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
+  const doubles w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
+  const doubles w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
+  const doubles inv = 1.0 / (w0 + w1 + w2);
+  const floats s0 = stdx::static_simd_cast<floats>(w0 * inv), s1 = stdx::static_simd_cast<floats>(w1 * inv),
+               s2 = stdx::static_simd_cast<floats>(w2 * inv);
+  // RasterSetup::original_barycentrics(); in a clipped piece, Σ s_i (barycentrics of piece
+  // vertex i in the triangle)
+  constexpr bool swapped = Order == VertexOrder::swapped;
+  floats b0 = s0, b1 = swapped ? s2 : s1, b2 = swapped ? s1 : s2;
+  if (Order == VertexOrder::piece) {
+    b0 = s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6];
+    b1 = s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7];
+    b2 = s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8];
+  }
+  r.b0 = b0, r.b1 = b1, r.b2 = b2;
+  // p, V = normalize(-p) (glm: v · 1/sqrt(v·v))
+  const floats p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
+  const floats p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
+  const floats p2 = b0 * F.p[2] + b1 * F.p[5] + b2 * F.p[8];
+  r.p0 = p0, r.p1 = p1, r.p2 = p2;
+  const floats q0 = -p0, q1 = -p1, q2 = -p2;
+  const floats inv_v = 1.0f / stdx::sqrt(q0 * q0 + q1 * q1 + q2 * q2);
+  r.v0 = q0 * inv_v, r.v1 = q1 * inv_v, r.v2 = q2 * inv_v;
+  const mask front = F.ng[0] * r.v0 + F.ng[1] * r.v1 + F.ng[2] * r.v2 >= 0.0f;
+  r.kept = front || mask(F.two_sided != 0);
+  // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
+  const floats m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
+  const floats m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
+  const floats m2 = b0 * F.n[2] + b1 * F.n[5] + b2 * F.n[8];
+  const floats len = stdx::sqrt(m0 * m0 + m1 * m1 + m2 * m2);
+  const mask smooth = len > 1e-12f;
+  const floats inv_len = 1.0f / len;
+  floats n0 = select(smooth, m0 * inv_len, F.ng[0]), n1 = select(smooth, m1 * inv_len, F.ng[1]),
+         n2 = select(smooth, m2 * inv_len, F.ng[2]);
+  // both normals on the eye's side
+  const floats g0 = select(front, F.ng[0], -F.ng[0]), g1 = select(front, F.ng[1], -F.ng[1]),
+               g2 = select(front, F.ng[2], -F.ng[2]);
+  const mask flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
+  r.n0 = select(flip, -n0, n0), r.n1 = select(flip, -n1, n1), r.n2 = select(flip, -n2, n2);
+  r.g0 = g0, r.g1 = g1, r.g2 = g2;
+  if (Shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
+    const floats b[3] = {b0, b1, b2};
+    floats l0 = p0, l1 = p1, l2 = p2;
+    for (int v = 0; v < 3; ++v) {
+      const float* N = F.n + 3 * v;
+      const float* P = F.p + 3 * v;
+      const mask away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
+      const floats u0 = select(away, -N[0], N[0]), u1 = select(away, -N[1], N[1]), u2 = select(away, -N[2], N[2]);
+      const floats d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
+      const floats lift_by = b[v] * d;
+      const mask lift = d < 0.0f;
+      l0 = select(lift, l0 - lift_by * u0, l0), l1 = select(lift, l1 - lift_by * u1, l1),
+      l2 = select(lift, l2 - lift_by * u2, l2);
+    }
+    r.l0 = l0, r.l1 = l1, r.l2 = l2;
+  }
+  return r;
+}
+
+// The face's samples reconstructed into the batch `out` (each starting with the face's emission
+// and ambient), with keep[i] whether sample i is kept. Returns whether every sample is.
 template <class floats, VertexOrder Order, bool Shadows>
 static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, size_t count,
                              const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   using namespace simd;
-  using doubles = doubles_for<floats>;
   using int32s = int32s_for<floats>;
   using uint32s = uint32s_for<floats>;
-  using mask = typename floats::mask_type;
   constexpr size_t kWidth = floats::size();
   bool all = true;
   const size_t first = out.extend(count);
-  const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
   for (size_t i = 0; i < count; i += kWidth) {
     const size_t lanes = std::min(kWidth, count - i), at = first + i;
-    // (the lanes past the face's samples repeat its first: they are written, never read)
-    const uint32s k([&](auto j) { return sample_of[i + (size_t(j) < lanes ? size_t(j) : 0)]; });
-    const doubles x([&](auto j) { return sx[k[j]]; }), y([&](auto j) { return sy[k[j]]; });
-    // surface_barycentrics()
-    const doubles w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
-    const doubles w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
-    const doubles w2 = (F.a[2] * x + F.b[2] * y + F.c[2]) * F.inv_w[2];
-    const doubles inv = 1.0 / (w0 + w1 + w2);
-    const floats s0 = stdx::static_simd_cast<floats>(w0 * inv), s1 = stdx::static_simd_cast<floats>(w1 * inv),
-                 s2 = stdx::static_simd_cast<floats>(w2 * inv);
-    // RasterSetup::original_barycentrics(); in a clipped piece, Σ s_i (barycentrics of piece
-    // vertex i in the triangle)
-    constexpr bool swapped = Order == VertexOrder::swapped;
-    floats b0 = s0, b1 = swapped ? s2 : s1, b2 = swapped ? s1 : s2;
-    if (Order == VertexOrder::piece) {
-      b0 = s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6];
-      b1 = s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7];
-      b2 = s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8];
-    }
-    // p, V = normalize(-p) (glm: v · 1/sqrt(v·v))
-    const floats p0 = b0 * F.p[0] + b1 * F.p[3] + b2 * F.p[6];
-    const floats p1 = b0 * F.p[1] + b1 * F.p[4] + b2 * F.p[7];
-    const floats p2 = b0 * F.p[2] + b1 * F.p[5] + b2 * F.p[8];
-    const floats q0 = -p0, q1 = -p1, q2 = -p2;
-    const floats inv_v = 1.0f / stdx::sqrt(q0 * q0 + q1 * q1 + q2 * q2);
-    const floats v0 = q0 * inv_v, v1 = q1 * inv_v, v2 = q2 * inv_v;
-    const mask front = F.ng[0] * v0 + F.ng[1] * v1 + F.ng[2] * v2 >= 0.0f;
-    const mask kept = front || mask(F.two_sided != 0);
-    store(stdx::static_simd_cast<uint32s>(select(kept, 1.0f, 0.0f)), keep + at);
-    all = all && stdx::all_of(kept || !first_lanes<floats>(lanes));
-    // n = normalize(Σ b_i n_i), or the geometric normal where that vanishes
-    const floats m0 = b0 * F.n[0] + b1 * F.n[3] + b2 * F.n[6];
-    const floats m1 = b0 * F.n[1] + b1 * F.n[4] + b2 * F.n[7];
-    const floats m2 = b0 * F.n[2] + b1 * F.n[5] + b2 * F.n[8];
-    const floats len = stdx::sqrt(m0 * m0 + m1 * m1 + m2 * m2);
-    const mask smooth = len > 1e-12f;
-    const floats inv_len = 1.0f / len;
-    floats n0 = select(smooth, m0 * inv_len, F.ng[0]), n1 = select(smooth, m1 * inv_len, F.ng[1]),
-           n2 = select(smooth, m2 * inv_len, F.ng[2]);
-    // both normals on the eye's side
-    const floats g0 = select(front, F.ng[0], -F.ng[0]), g1 = select(front, F.ng[1], -F.ng[1]),
-                 g2 = select(front, F.ng[2], -F.ng[2]);
-    const mask flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
-    n0 = select(flip, -n0, n0), n1 = select(flip, -n1, n1), n2 = select(flip, -n2, n2);
-    if (Shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
-      const floats b[3] = {b0, b1, b2};
-      floats l0 = p0, l1 = p1, l2 = p2;
-      for (int v = 0; v < 3; ++v) {
-        const float* N = F.n + 3 * v;
-        const float* P = F.p + 3 * v;
-        const mask away = N[0] * g0 + N[1] * g1 + N[2] * g2 < 0.0f;
-        const floats u0 = select(away, -N[0], N[0]), u1 = select(away, -N[1], N[1]),
-                     u2 = select(away, -N[2], N[2]);
-        const floats d = (p0 - P[0]) * u0 + (p1 - P[1]) * u1 + (p2 - P[2]) * u2;
-        const floats lift_by = b[v] * d;
-        const mask lift = d < 0.0f;
-        l0 = select(lift, l0 - lift_by * u0, l0), l1 = select(lift, l1 - lift_by * u1, l1),
-        l2 = select(lift, l2 - lift_by * u2, l2);
-      }
-      store(l0, &out.start_x[at]), store(l1, &out.start_y[at]), store(l2, &out.start_z[at]);
-    }
-    store(b0, &out.bx[at]), store(b1, &out.by[at]), store(b2, &out.bz[at]);
-    store(p0, &out.px[at]), store(p1, &out.py[at]), store(p2, &out.pz[at]);
-    store(v0, &out.vx[at]), store(v1, &out.vy[at]), store(v2, &out.vz[at]);
-    store(n0, &out.nx[at]), store(n1, &out.ny[at]), store(n2, &out.nz[at]);
-    store(g0, &out.gx[at]), store(g1, &out.gy[at]), store(g2, &out.gz[at]);
+    // (the lanes past the face's samples are written, never read)
+    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, Shadows>(F, sample_of + i, lanes, vis);
+    store(stdx::static_simd_cast<uint32s>(select(r.kept, 1.0f, 0.0f)), keep + at);
+    all = all && stdx::all_of(r.kept || !first_lanes<floats>(lanes));
+    if (Shadows) store(r.l0, &out.start_x[at]), store(r.l1, &out.start_y[at]), store(r.l2, &out.start_z[at]);
+    store(r.b0, &out.bx[at]), store(r.b1, &out.by[at]), store(r.b2, &out.bz[at]);
+    store(r.p0, &out.px[at]), store(r.p1, &out.py[at]), store(r.p2, &out.pz[at]);
+    store(r.v0, &out.vx[at]), store(r.v1, &out.vy[at]), store(r.v2, &out.vz[at]);
+    store(r.n0, &out.nx[at]), store(r.n1, &out.ny[at]), store(r.n2, &out.nz[at]);
+    store(r.g0, &out.gx[at]), store(r.g1, &out.gy[at]), store(r.g2, &out.gz[at]);
     // (the face's own values, the same at every sample)
     const auto same = [&](float v, std::vector<float>& to) { store(floats(v), &to[at]); };
     same(F.kd[0], out.kd_r), same(F.kd[1], out.kd_g), same(F.kd[2], out.kd_b);
@@ -231,10 +259,48 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
     same(F.base[0], out.rad_r), same(F.base[1], out.rad_g), same(F.base[2], out.rad_b);
     same(F.exponent, out.n);
     store(int32s(F.integer_n), &out.integer_n[at]);
-    store(k, &out.sample[at]), store(uint32s(F.triangle), &out.triangle[at]);
+    store(r.sample, &out.sample[at]), store(uint32s(F.triangle), &out.triangle[at]);
     store(uint32s(F.material), &out.material[at]);
   }
   return all;
+}
+
+// The face's samples, a whole number of groups, reconstructed and lit at once by every light of
+// `lights` (unshadowed point and directional lights, in the scene's order) as light_groups()
+// lights a batch: their radiance, from the face's emission and ambient, into radiance[sample]
+// (black on the back of a one-sided face).
+template <class floats, VertexOrder Order, BatchModel Model>
+static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t count, const TileVisibility& vis,
+                       const std::vector<FlatLight>& lights, rgb* radiance) {
+  using namespace simd;
+  constexpr size_t kWidth = floats::size();
+  // lobe^n, n the face's exponent (power.h): in double where n is an integer, else std::pow
+  const auto power = [&](const floats& lobe) {
+    if (F.integer_n >= 0) return uniform_power(lobe, F.integer_n);
+    return floats([&](auto j) { return lumen::power(lobe[j], F.exponent); });
+  };
+  for (size_t i = 0; i < count; i += kWidth) {
+    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, false>(F, sample_of + i, kWidth, vis);
+    const GroupSurface<floats> s{r.p0, r.p1, r.p2, r.n0, r.n1, r.n2, r.v0, r.v1, r.v2,
+                                 floats(F.kd[0]), floats(F.kd[1]), floats(F.kd[2]),
+                                 floats(F.ks[0]), floats(F.ks[1]), floats(F.ks[2])};
+    floats red(F.base[0]), green(F.base[1]), blue(F.base[2]);
+    for (const FlatLight& light : lights) {
+      const GroupLight<floats> g = light.point ? light_group<Model, true>(s, light, power)
+                                               : light_group<Model, false>(s, light, power);
+      const auto lit = reflects(g);
+      red += select(lit, g.r, 0.0f), green += select(lit, g.g, 0.0f), blue += select(lit, g.b, 0.0f);
+    }
+    // (through memory: faster than taking the lanes from the registers one by one)
+    alignas(64) float R[kWidth], G[kWidth], B[kWidth];
+    alignas(64) uint32_t K[kWidth];
+    store(select(r.kept, red, 0.0f), R), store(select(r.kept, green, 0.0f), G);
+    store(select(r.kept, blue, 0.0f), B), store(r.sample, K);
+    for (size_t j = 0; j < kWidth; ++j) {
+      float* to = &radiance[K[j]].x;
+      to[0] = R[j], to[1] = G[j], to[2] = B[j];
+    }
+  }
 }
 
 // If the n samples ids[0, n) are all on triangle `id`, writes their indices k0, k0 + 1, ... to
@@ -290,7 +356,7 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
 
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
                       SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
-                      bool shadows) {
+                      bool shadows, const std::vector<FlatLight>* lit, rgb* radiance) {
   const size_t max_samples = vis.samples();
   if (surfaces.size() < max_samples) surfaces.resize(max_samples);
   count = 0;
@@ -379,12 +445,27 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     SampleBatch& b = batches[F.model];
     uint32_t* keep = sc.keep[F.model].data();
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
-    const size_t n = sc.face_start[r + 1] - sc.face_start[r];
+    size_t n = sc.face_start[r + 1] - sc.face_start[r];
     // (a face of a few samples, as most are where triangles are a pixel or two, in groups of 4)
     auto face = [&](auto order) {
       constexpr VertexOrder o = decltype(order)::value;
       using wide = simd::floats;
       using narrow = simd::floats_of<4>;
+      // With `lit`, the face's whole groups are lit as they are reconstructed; the rest of its
+      // samples join the batch (where the samples of several faces fill a group's lanes).
+      const size_t whole = lit ? n / simd::kWidth * simd::kWidth : 0;
+      if (whole > 0) {
+        auto shade = [&](auto model) {
+          constexpr BatchModel M = decltype(model)::value;
+          shade_face<wide, o, M>(F, samples, whole, vis, *lit, radiance);
+        };
+        using M = BatchModel;
+        if (F.model == int32_t(M::lambert)) shade(std::integral_constant<M, M::lambert>());
+        else if (F.model == int32_t(M::phong)) shade(std::integral_constant<M, M::phong>());
+        else shade(std::integral_constant<M, M::blinn_phong>());
+        if (whole == n) return true;
+        samples += whole, n -= whole;
+      }
       if (n >= simd::kWidth)
         return shadows ? reconstruct_face<wide, o, true>(F, samples, n, vis, b, keep)
                        : reconstruct_face<wide, o, false>(F, samples, n, vis, b, keep);

@@ -55,9 +55,12 @@ struct ReconstructionScratch {
 // Reconstructs every visible sample of the tile, in 4x4-pixel blocks (so that the shadow rays
 // of neighbouring samples stay together): the batched ones into batches[BatchModel], the others
 // into surfaces[0, count) (grown as needed). shadows: whether the batches need their samples'
-// shadow_ray_start().
+// shadow_ray_start(). With `lit` (every light of the frame, when all are unshadowed point and
+// directional lights), the batched samples of untextured faces are lit as they are
+// reconstructed, their radiance written to radiance[sample], and not batched.
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& scratch,
-                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count, bool shadows);
+                      SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count, bool shadows,
+                      const std::vector<FlatLight>* lit = nullptr, rgb* radiance = nullptr);
 
 // Where the shadow rays of a sample shaded at the sample (Gouraud, Phong) leave from, before
 // their offset (ray_offset.h): its point lifted off the facet by terminator_safe_point(), with

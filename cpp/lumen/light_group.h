@@ -1,0 +1,110 @@
+// One point or directional light at a SIMD group of samples (simd.h) of the Lambert, Phong or
+// Blinn-Phong model in RGB: L, the distance and f·max(0, N·L)·E⊥, in registers, with the
+// formulas of light.h, lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h
+// operation for operation (so the bits of the scalar path: tests/cpp/test_batched_lighting.cpp).
+// The kernel that batched_lighting.cpp runs over a batch's arrays and surface_reconstruction.cpp
+// over a face's samples as it reconstructs them.
+#pragma once
+#include <limits>
+
+#include "batched_lighting.h"
+#include "light.h"
+#include "materials/lobes.h"
+#include "simd.h"
+
+namespace lumen {
+
+// What a light reads of a group of samples.
+template <class F>
+struct GroupSurface {
+  F px, py, pz, nx, ny, nz, vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b;
+};
+
+// What one light gives a group of samples: L, the distance, and f·max(0, N·L)·E⊥.
+template <class F>
+struct GroupLight {
+  F Lx, Ly, Lz, distance, r, g, b;
+};
+
+// glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
+template <class F>
+[[gnu::always_inline]] inline F clamp01(const F& x) {
+  const F lo = simd::select(x < 0.0f, 0.0f, x);
+  return simd::select(F(1.0f) < lo, 1.0f, lo);
+}
+
+// lobe^m for one integer m >= 0 at every lane (power.h's power_by_squaring, in double).
+template <class F>
+[[gnu::always_inline]] inline F uniform_power(const F& lobe, int32_t m) {
+  using D = simd::doubles_for<F>;
+  D base = simd::stdx::static_simd_cast<D>(lobe), pw = 1.0;
+  for (; m != 0; m >>= 1) {
+    if (m & 1) pw *= base;
+    if (m == 1) break;  // (the last square is not used)
+    base *= base;
+  }
+  return simd::stdx::static_simd_cast<F>(pw);
+}
+
+// Light `light` at a group of samples of model Model (Point: whether it is a point light), as
+// Material::brdf and shading.cpp's reflected() form it; power(lobe) raises the specular lobe to
+// the samples' exponents.
+template <BatchModel Model, bool Point, class F, class Power>
+[[gnu::always_inline]] inline GroupLight<F> light_group(const GroupSurface<F>& s, const FlatLight& light,
+                                                       Power&& power) {
+  using simd::select;
+  GroupLight<F> out;
+  F Er, Eg, Eb;
+  if (Point) {  // ViewLight::sample_from
+    const F tx = light.x - s.px, ty = light.y - s.py, tz = light.z - s.pz;
+    const F d = simd::stdx::sqrt(tx * tx + ty * ty + tz * tz);
+    const auto away = d > 0.0f;
+    out.Lx = select(away, tx / d, 0.0f);
+    out.Ly = select(away, ty / d, 0.0f);
+    out.Lz = select(away, tz / d, 1.0f);
+    out.distance = d;
+    constexpr float kMin = Attenuation::kMinDistance;
+    const F dd = select(d < kMin, kMin, d);  // std::max(d, kMin)
+    const F denom = light.a0 + light.a1 * dd + light.a2 * dd * dd;
+    const F att = 1.0f / select(denom < kMin * kMin, kMin * kMin, denom);
+    Er = light.e0 * att, Eg = light.e1 * att, Eb = light.e2 * att;
+  } else {
+    out.Lx = light.x, out.Ly = light.y, out.Lz = light.z;
+    out.distance = std::numeric_limits<float>::infinity();
+    Er = light.e0, Eg = light.e1, Eb = light.e2;
+  }
+  const F NoL = s.nx * out.Lx + s.ny * out.Ly + s.nz * out.Lz;
+  const auto lit = NoL > 0.0f;
+  const F zero(0.0f);
+  if (Model == BatchModel::lambert) {
+    const float diffuse = glm::one_over_pi<float>();
+    out.r = select(lit, (s.kd_r * diffuse + s.ks_r * 0.0f) * Er * NoL, zero);
+    out.g = select(lit, (s.kd_g * diffuse + s.ks_g * 0.0f) * Eg * NoL, zero);
+    out.b = select(lit, (s.kd_b * diffuse + s.ks_b * 0.0f) * Eb * NoL, zero);
+    return out;
+  }
+  // The specular lobe's base: N·H or R·V.
+  F lobe;
+  if (Model == BatchModel::blinn_phong) {
+    const F hx = out.Lx + s.vx, hy = out.Ly + s.vy, hz = out.Lz + s.vz;
+    const F len = simd::stdx::sqrt(hx * hx + hy * hy + hz * hz);
+    lobe = select(len > 1e-12f, clamp01<F>((s.nx * hx + s.ny * hy + s.nz * hz) / len), zero);
+  } else {
+    const F k = 2.0f * NoL;
+    const F rx = k * s.nx - out.Lx, ry = k * s.ny - out.Ly, rz = k * s.nz - out.Lz;
+    lobe = clamp01<F>(rx * s.vx + ry * s.vy + rz * s.vz);
+  }
+  const F specular = power(lobe) / select(NoL < kMinCosine, kMinCosine, NoL);
+  out.r = select(lit, (s.kd_r * 1.0f + s.ks_r * specular) * Er * NoL, zero);
+  out.g = select(lit, (s.kd_g * 1.0f + s.ks_g * specular) * Eg * NoL, zero);
+  out.b = select(lit, (s.kd_b * 1.0f + s.ks_b * specular) * Eb * NoL, zero);
+  return out;
+}
+
+// Whether a light reflects anything off a sample (its r, g, b above): with | on the lanes.
+template <class F>
+[[gnu::always_inline]] inline auto reflects(const GroupLight<F>& g) {
+  return (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);
+}
+
+}  // namespace lumen
