@@ -1,7 +1,8 @@
 // One point or directional light at a SIMD group of samples (simd.h) of the Lambert, Phong or
 // Blinn-Phong model in RGB: L, the distance and f·max(0, N·L)·E⊥, in registers, with the
 // formulas of light.h, lights/attenuation.h and materials/{lambert,phong,blinn_phong}.h
-// operation for operation (so the bits of the scalar path: tests/cpp/test_batched_lighting.cpp).
+// operation for operation (so the bits of the scalar path: tests/cpp/test_batched_lighting.cpp);
+// and the group's shadow rays toward it (ray_offset.h).
 // The kernel that batched_lighting.cpp runs over a batch's arrays and surface_reconstruction.cpp
 // over a face's samples as it reconstructs them.
 #pragma once
@@ -10,6 +11,7 @@
 #include "batched_lighting.h"
 #include "light.h"
 #include "materials/lobes.h"
+#include "ray_offset.h"
 #include "simd.h"
 
 namespace lumen {
@@ -105,6 +107,51 @@ template <BatchModel Model, bool Point, class F, class Power>
 template <class F>
 [[gnu::always_inline]] inline auto reflects(const GroupLight<F>& g) {
   return (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);
+}
+
+// A group's shadow rays: origin, unit direction, and tfar (< 0: not traced).
+template <class F>
+struct GroupRay {
+  F ox, oy, oz, dx, dy, dz, tfar;
+};
+
+// offset_ray_coordinate() in lanes (ray_offset.h).
+template <class F>
+[[gnu::always_inline]] inline F offset_ray_coordinates(const F& p, const F& n) {
+  using I = simd::int32s_for<F>;
+  const auto negative = p < 0.0f;
+  // (bits ± int(256·n): int(256·-n) is -int(256·n), truncation being symmetric)
+  const I bits = simd::stdx::__proposed::simd_bit_cast<I>(p) +
+                 simd::stdx::static_simd_cast<I>(kOffsetIntScale * simd::select(negative, -n, n));
+  const F moved = simd::stdx::__proposed::simd_bit_cast<F>(bits);
+  return simd::select(simd::select(negative, -p, p) < kOffsetOrigin, p + kOffsetFloatScale * n, moved);
+}
+
+// The shadow rays of a group toward the light at `light_position` (or in direction L, for a
+// directional light) that `g` gives the samples: from `start` (shadow_ray_start()) offset to the
+// side of the geometric normal (gx, gy, gz) that faces the light; traced where `traced`.
+template <class F>
+[[gnu::always_inline]] inline GroupRay<F> shadow_ray_group(const F& sx, const F& sy, const F& sz, const F& gx,
+                                                          const F& gy, const F& gz, const GroupLight<F>& g,
+                                                          const typename F::mask_type& traced, vec3 light_position,
+                                                          bool directional) {
+  using simd::select;
+  const auto toward = gx * g.Lx + gy * g.Ly + gz * g.Lz >= 0.0f;  // the side facing the light
+  GroupRay<F> r;
+  r.ox = offset_ray_coordinates(sx, select(toward, gx, -gx));
+  r.oy = offset_ray_coordinates(sy, select(toward, gy, -gy));
+  r.oz = offset_ray_coordinates(sz, select(toward, gz, -gz));
+  if (directional) {
+    r.dx = g.Lx, r.dy = g.Ly, r.dz = g.Lz;
+    r.tfar = select(traced, g.distance, -1.0f);
+    return r;
+  }
+  const F t0 = light_position.x - r.ox, t1 = light_position.y - r.oy, t2 = light_position.z - r.oz;
+  const F d = simd::stdx::sqrt(t0 * t0 + t1 * t1 + t2 * t2);
+  const auto away = d > 0.0f;
+  r.dx = select(away, t0 / d, g.Lx), r.dy = select(away, t1 / d, g.Ly), r.dz = select(away, t2 / d, g.Lz);
+  r.tfar = select(traced, d * (1.0f - 1e-5f), -1.0f);
+  return r;
 }
 
 }  // namespace lumen

@@ -12,17 +12,18 @@ namespace lumen {
 // (2019), ch. 6: move p along the geometric normal n by a fixed number of float ULPs of each
 // coordinate (so the offset scales with the position's own rounding error), and by a small
 // absolute step near the origin where ULPs vanish.
+// (light_group.h's shadow_ray_group() does the same in SIMD lanes)
+inline constexpr float kOffsetOrigin = 1.0f / 32.0f;         // below this, ULPs are too small: go absolute
+inline constexpr float kOffsetFloatScale = 1.0f / 65536.0f;  // the absolute step, in scene units
+inline constexpr float kOffsetIntScale = 256.0f;             // the relative step, in ULPs
 inline float offset_ray_coordinate(float p, float n) {
-  constexpr float kOrigin = 1.0f / 32.0f;        // below this, ULPs are too small: go absolute
-  constexpr float kFloatScale = 1.0f / 65536.0f;  // the absolute step, in scene units
-  constexpr float kIntScale = 256.0f;             // the relative step, in ULPs
   int32_t bits;
   std::memcpy(&bits, &p, 4);
-  const int32_t of = int32_t(kIntScale * n);
+  const int32_t of = int32_t(kOffsetIntScale * n);
   bits += (p < 0.0f) ? -of : of;
   float moved;
   std::memcpy(&moved, &bits, 4);
-  return std::fabs(p) < kOrigin ? p + kFloatScale * n : moved;
+  return std::fabs(p) < kOffsetOrigin ? p + kOffsetFloatScale * n : moved;
 }
 inline vec3 offset_ray_origin(vec3 p, vec3 n) {
   return vec3(offset_ray_coordinate(p.x, n.x), offset_ray_coordinate(p.y, n.y), offset_ray_coordinate(p.z, n.z));

@@ -8,6 +8,7 @@
 
 #include "batched_lighting.h"
 #include "parallel.h"
+#include "light_group.h"
 #include "lights/polygon_irradiance.h"
 #include "ray_offset.h"
 #include "sample_pattern.h"
@@ -199,36 +200,23 @@ static ShadowRay shadow_ray(const FrameShading& f, const SurfaceSample& s, size_
   return {origin, d > 0.0f ? to / d : ls.L, d * (1.0f - 1e-5f), group};
 }
 
-// shadow_ray() for every sample of a batch lit by the point or directional light l, as
-// structure-of-arrays loops; the samples that the light does not reach get no ray (tfar < 0).
+// shadow_ray() for every sample of a batch lit by the point or directional light l, a SIMD
+// group at a time (light_group.h); the samples that the light does not reach get no ray (tfar < 0).
 static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_t l, ShadowRayBatch& rays) {
+  using namespace simd;
   const size_t count = b.size();
-  rays.reserve(count);
+  rays.reserve(count + kMaxWidth);  // (whole groups)
   rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
   const bool directional = std::holds_alternative<DirectionalLight>(f.lights[l].model);
   const vec3 x = f.lights[l].point().position;
-  const float *sx = b.start_x.data(), *sy = b.start_y.data(), *sz = b.start_z.data();
-  const float *gx = b.gx.data(), *gy = b.gy.data(), *gz = b.gz.data();
-  const float *Lx = b.Lx.data(), *Ly = b.Ly.data(), *Lz = b.Lz.data(), *dist = b.distance.data();
-  const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();
-  float *ox = rays.ox.data(), *oy = rays.oy.data(), *oz = rays.oz.data();
-  float *dx = rays.dx.data(), *dy = rays.dy.data(), *dz = rays.dz.data(), *tfar = rays.tfar.data();
-#pragma GCC ivdep
-  for (size_t i = 0; i < count; ++i) {
-    const bool lit = reflects(cr[i], cg[i], cb[i]);
-    const bool toward = gx[i] * Lx[i] + gy[i] * Ly[i] + gz[i] * Lz[i] >= 0.0f;  // the side facing the light
-    const float s0 = toward ? gx[i] : -gx[i], s1 = toward ? gy[i] : -gy[i], s2 = toward ? gz[i] : -gz[i];
-    const float o0 = offset_ray_coordinate(sx[i], s0), o1 = offset_ray_coordinate(sy[i], s1),
-                o2 = offset_ray_coordinate(sz[i], s2);
-    const float t0 = x.x - o0, t1 = x.y - o1, t2 = x.z - o2;
-    const float d = std::sqrt(t0 * t0 + t1 * t1 + t2 * t2);
-    const bool away = d > 0.0f;
-    ox[i] = o0, oy[i] = o1, oz[i] = o2;
-    dx[i] = directional | !away ? Lx[i] : t0 / d;
-    dy[i] = directional | !away ? Ly[i] : t1 / d;
-    dz[i] = directional | !away ? Lz[i] : t2 / d;
-    const float t = directional ? dist[i] : d * (1.0f - 1e-5f);
-    tfar[i] = lit ? t : -1.0f;
+  for (size_t i = 0; i < count; i += kWidth) {
+    const GroupLight<floats> g{load(&b.Lx[i]),    load(&b.Ly[i]),    load(&b.Lz[i]),   load(&b.distance[i]),
+                               load(&b.out_r[i]), load(&b.out_g[i]), load(&b.out_b[i])};
+    const GroupRay<floats> r = shadow_ray_group(load(&b.start_x[i]), load(&b.start_y[i]), load(&b.start_z[i]),
+                                                load(&b.gx[i]), load(&b.gy[i]), load(&b.gz[i]), g, reflects(g), x,
+                                                directional);
+    store(r.ox, &rays.ox[i]), store(r.oy, &rays.oy[i]), store(r.oz, &rays.oz[i]);
+    store(r.dx, &rays.dx[i]), store(r.dy, &rays.dy[i]), store(r.dz, &rays.dz[i]), store(r.tfar, &rays.tfar[i]);
   }
 }
 
@@ -365,18 +353,42 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     for (size_t i = 0; i < size_t(w) * 3; i += 64 / sizeof(float)) __builtin_prefetch(row + i, 1);
     __builtin_prefetch(row + size_t(w) * 3 - 1, 1);
   }
-  // Where every light is a point or directional light that casts no shadow here, and nothing
-  // reads the samples after (the fog, the probe's measures), the batched samples are lit as they
-  // are reconstructed, in registers: their radiance straight into sc.radiance.
-  bool lit_in_reconstruction = !f.pilot_pass && !f.measure_lights && scene.fog.mode == Fog::Mode::none;
-  for (const ViewLight& light : f.lights)
-    lit_in_reconstruction = lit_in_reconstruction && batchable(light) && !(f.tracer && light.casts_shadows);
-  sc.lit_in_reconstruction.clear();
-  if (lit_in_reconstruction)
-    for (const ViewLight& light : f.lights) sc.lit_in_reconstruction.emplace_back(light);
+  // Where every light is a point or directional light, one at most casting shadows here, and
+  // nothing reads the samples after (the fog, the probe's measures), the batched samples are lit
+  // as they are reconstructed, in registers (reconstruct_tile).
+  LightsInReconstruction& lit = sc.lit_in_reconstruction;
+  bool light_in_reconstruction = !f.pilot_pass && !f.measure_lights && scene.fog.mode == Fog::Mode::none;
+  lit.lights.clear();
+  lit.shadowed = -1;
+  for (size_t l = 0; l < f.lights.size() && light_in_reconstruction; ++l) {
+    const ViewLight& light = f.lights[l];
+    light_in_reconstruction = batchable(light);
+    if (!light_in_reconstruction) break;
+    lit.lights.emplace_back(light);
+    if (!(f.tracer && light.casts_shadows)) continue;
+    light_in_reconstruction = light_in_reconstruction && lit.shadowed < 0;
+    lit.shadowed = int(l);
+    lit.shadow_position = light.point().position;
+    lit.shadow_directional = std::holds_alternative<DirectionalLight>(light.model);
+    lit.rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
+  }
+  lit.reset(max_samples);
   sc.radiance.assign(max_samples, rgb(0.0f));
   reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows,
-                   lit_in_reconstruction ? &sc.lit_in_reconstruction : nullptr, sc.radiance.data());
+                   light_in_reconstruction ? &lit : nullptr, sc.radiance.data());
+  size_t rays_traced = 0;
+  if (lit.count > 0) {  // their shadow rays, then each sample's radiance, seen or hidden
+    for (size_t i = 0; i < lit.count; ++i) rays_traced += lit.rays.tfar[i] >= 0.0f;
+    if (sc.recorded) record_batch_rays(lit.rays, lit.count, *sc.recorded);
+    const auto t0 = std::chrono::steady_clock::now();
+    f.tracer->trace(lit.rays, lit.count);
+    sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+    for (size_t i = 0; i < lit.count; ++i) {
+      const bool seen = lit.rays.tfar[i] >= 0.0f;
+      sc.radiance[lit.sample[i]] = seen ? rgb(lit.seen_r[i], lit.seen_g[i], lit.seen_b[i])
+                                        : rgb(lit.hidden_r[i], lit.hidden_g[i], lit.hidden_b[i]);
+    }
+  }
   for (size_t si = 0; si < count; ++si) {
     const SurfaceSample& s = sc.surfaces[si];
     if (!s.black) sc.radiance[s.sample] = emission_and_ambient(f, s.material, s.kd);
@@ -415,7 +427,6 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     sc.light_square_sum[l] += sum;
   };
 
-  size_t rays_traced = 0;
   for (size_t l = 0; l < f.lights.size(); ++l) {
     if (f.measure_lights) {
       if (l > 0) measure_light(l - 1);

@@ -133,7 +133,7 @@ struct ShadingScratch {
   std::vector<rgb> radiance;
   ReconstructionScratch reconstruction;
   SampleBatch batches[3];  // one per BatchModel
-  std::vector<FlatLight> lit_in_reconstruction;  // the lights, where the reconstruction lights the batched samples
+  LightsInReconstruction lit_in_reconstruction;
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
   std::vector<ShadowRay>* recorded = nullptr;  // if set: every shadow ray traced is appended
   ShadingScratch();

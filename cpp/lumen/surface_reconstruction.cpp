@@ -265,13 +265,22 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
   return all;
 }
 
+void LightsInReconstruction::reset(size_t capacity) {
+  count = 0;
+  capacity += simd::kMaxWidth;
+  rays.reserve(capacity);
+  if (sample.size() >= capacity) return;
+  for (auto* v : {&seen_r, &seen_g, &seen_b, &hidden_r, &hidden_g, &hidden_b}) v->resize(capacity);
+  sample.resize(capacity);
+}
+
 // The face's samples, a whole number of groups, reconstructed and lit at once by every light of
-// `lights` (unshadowed point and directional lights, in the scene's order) as light_groups()
-// lights a batch: their radiance, from the face's emission and ambient, into radiance[sample]
-// (black on the back of a one-sided face).
-template <class floats, VertexOrder Order, BatchModel Model>
+// `lit` (in the scene's order) as light_groups() lights a batch, from the face's emission and
+// ambient: their radiance into radiance[sample] (black on the back of a one-sided face), or with
+// Shadowed (lit.shadowed >= 0) into `lit`, seen and hidden, with their rays.
+template <class floats, VertexOrder Order, BatchModel Model, bool Shadowed>
 static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t count, const TileVisibility& vis,
-                       const std::vector<FlatLight>& lights, rgb* radiance) {
+                       LightsInReconstruction& lit, rgb* radiance) {
   using namespace simd;
   constexpr size_t kWidth = floats::size();
   // lobe^n, n the face's exponent (power.h): in double where n is an integer, else std::pow
@@ -279,17 +288,44 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
     if (F.integer_n >= 0) return uniform_power(lobe, F.integer_n);
     return floats([&](auto j) { return lumen::power(lobe[j], F.exponent); });
   };
+  const size_t lights = lit.lights.size(), shadowed = Shadowed ? size_t(lit.shadowed) : lights;
   for (size_t i = 0; i < count; i += kWidth) {
-    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, false>(F, sample_of + i, kWidth, vis);
+    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, Shadowed>(F, sample_of + i, kWidth, vis);
     const GroupSurface<floats> s{r.p0, r.p1, r.p2, r.n0, r.n1, r.n2, r.v0, r.v1, r.v2,
                                  floats(F.kd[0]), floats(F.kd[1]), floats(F.kd[2]),
                                  floats(F.ks[0]), floats(F.ks[1]), floats(F.ks[2])};
-    floats red(F.base[0]), green(F.base[1]), blue(F.base[2]);
-    for (const FlatLight& light : lights) {
+    floats red(F.base[0]), green(F.base[1]), blue(F.base[2]);  // (seen)
+    floats hidden_red, hidden_green, hidden_blue;
+    GroupRay<floats> ray;
+    for (size_t l = 0; l < lights; ++l) {
+      const FlatLight& light = lit.lights[l];
       const GroupLight<floats> g = light.point ? light_group<Model, true>(s, light, power)
                                                : light_group<Model, false>(s, light, power);
-      const auto lit = reflects(g);
-      red += select(lit, g.r, 0.0f), green += select(lit, g.g, 0.0f), blue += select(lit, g.b, 0.0f);
+      const auto reflected = reflects(g);
+      const floats add_r = select(reflected, g.r, 0.0f), add_g = select(reflected, g.g, 0.0f),
+                   add_b = select(reflected, g.b, 0.0f);
+      if (Shadowed && l == shadowed) {  // (hidden, it adds 0, as the batches add it)
+        hidden_red = red + 0.0f, hidden_green = green + 0.0f, hidden_blue = blue + 0.0f;
+        ray = shadow_ray_group(r.l0, r.l1, r.l2, r.g0, r.g1, r.g2, g, reflected && r.kept, lit.shadow_position,
+                               lit.shadow_directional);
+      } else if (Shadowed && l > shadowed) {
+        hidden_red += add_r, hidden_green += add_g, hidden_blue += add_b;
+      }
+      red += add_r, green += add_g, blue += add_b;
+    }
+    if (Shadowed) {
+      const size_t at = lit.count;
+      lit.count += kWidth;
+      store(select(r.kept, red, 0.0f), &lit.seen_r[at]), store(select(r.kept, green, 0.0f), &lit.seen_g[at]);
+      store(select(r.kept, blue, 0.0f), &lit.seen_b[at]);
+      store(select(r.kept, hidden_red, 0.0f), &lit.hidden_r[at]);
+      store(select(r.kept, hidden_green, 0.0f), &lit.hidden_g[at]);
+      store(select(r.kept, hidden_blue, 0.0f), &lit.hidden_b[at]);
+      store(r.sample, &lit.sample[at]);
+      store(ray.ox, &lit.rays.ox[at]), store(ray.oy, &lit.rays.oy[at]), store(ray.oz, &lit.rays.oz[at]);
+      store(ray.dx, &lit.rays.dx[at]), store(ray.dy, &lit.rays.dy[at]), store(ray.dz, &lit.rays.dz[at]);
+      store(ray.tfar, &lit.rays.tfar[at]);
+      continue;
     }
     // (through memory: faster than taking the lanes from the registers one by one)
     alignas(64) float R[kWidth], G[kWidth], B[kWidth];
@@ -356,7 +392,7 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
 
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
                       SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
-                      bool shadows, const std::vector<FlatLight>* lit, rgb* radiance) {
+                      bool shadows, LightsInReconstruction* lit, rgb* radiance) {
   const size_t max_samples = vis.samples();
   if (surfaces.size() < max_samples) surfaces.resize(max_samples);
   count = 0;
@@ -457,7 +493,8 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
       if (whole > 0) {
         auto shade = [&](auto model) {
           constexpr BatchModel M = decltype(model)::value;
-          shade_face<wide, o, M>(F, samples, whole, vis, *lit, radiance);
+          if (lit->shadowed >= 0) shade_face<wide, o, M, true>(F, samples, whole, vis, *lit, radiance);
+          else shade_face<wide, o, M, false>(F, samples, whole, vis, *lit, radiance);
         };
         using M = BatchModel;
         if (F.model == int32_t(M::lambert)) shade(std::integral_constant<M, M::lambert>());

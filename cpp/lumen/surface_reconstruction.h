@@ -16,6 +16,7 @@
 
 #include "batched_lighting.h"
 #include "rasterizer.h"
+#include "shadow_rays.h"
 #include "surface_sample.h"
 
 namespace lumen {
@@ -52,15 +53,32 @@ struct ReconstructionScratch {
   std::vector<uint32_t> keep[3];  // per BatchModel and sample: not on the back of a one-sided face
 };
 
+// The lights reconstruct_tile() lights the batched samples of untextured faces with as it
+// reconstructs them, where shading.cpp finds that it can: every light of the frame, a point or
+// directional light, of which one at most casts shadows. With one that does, each sample's
+// radiance is kept as the light would leave it seen and hidden, and its shadow ray: once traced,
+// radiance[sample[i]] is seen[i] where rays.tfar[i] >= 0, else hidden[i].
+struct LightsInReconstruction {
+  std::vector<FlatLight> lights;  // in the scene's order
+  int shadowed = -1;              // the one casting shadows, if any
+  vec3 shadow_position{0.0f};     // its ViewLight::point()
+  bool shadow_directional = false;
+  ShadowRayBatch rays;
+  std::vector<float> seen_r, seen_g, seen_b, hidden_r, hidden_g, hidden_b;
+  std::vector<uint32_t> sample;
+  size_t count = 0;
+  void reset(size_t capacity);  // room for `capacity` samples, none yet
+};
+
 // Reconstructs every visible sample of the tile, in 4x4-pixel blocks (so that the shadow rays
 // of neighbouring samples stay together): the batched ones into batches[BatchModel], the others
 // into surfaces[0, count) (grown as needed). shadows: whether the batches need their samples'
-// shadow_ray_start(). With `lit` (every light of the frame, when all are unshadowed point and
-// directional lights), the batched samples of untextured faces are lit as they are
-// reconstructed, their radiance written to radiance[sample], and not batched.
+// shadow_ray_start(). With `lit`, the batched samples of untextured faces, in whole SIMD groups
+// of a face, are lit as they are reconstructed, and not batched: their radiance written to
+// radiance[sample], or, under a shadowed light, kept in `lit` until their rays are traced.
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& scratch,
                       SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count, bool shadows,
-                      const std::vector<FlatLight>* lit = nullptr, rgb* radiance = nullptr);
+                      LightsInReconstruction* lit = nullptr, rgb* radiance = nullptr);
 
 // Where the shadow rays of a sample shaded at the sample (Gouraud, Phong) leave from, before
 // their offset (ray_offset.h): its point lifted off the facet by terminator_safe_point(), with

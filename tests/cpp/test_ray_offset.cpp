@@ -1,10 +1,13 @@
-// Shadow-ray origins (ray_offset.h): Wächter & Binder's offset along the geometric normal, and
-// Hanika's terminator-safe lift of the shading point.
+// Shadow-ray origins (ray_offset.h): Wächter & Binder's offset along the geometric normal (and
+// its SIMD twin in light_group.h), and Hanika's terminator-safe lift of the shading point.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <vector>
 
+#include "lumen/light_group.h"
 #include "lumen/ray_offset.h"
 
 using namespace lumen;
@@ -171,4 +174,32 @@ TEST(RayOffset, TerminatorLiftsTowardTheSphere) {
     ASSERT_GE(glm::length(q), glm::length(p) - 1e-6f) << i;
     ASSERT_LE(std::fabs(glm::length(q) - 1.0f), std::fabs(glm::length(p) - 1.0f) + 1e-6f) << i;
   }
+}
+
+// light_group.h's offset_ray_coordinates(), in SIMD lanes, gives offset_ray_coordinate()'s bits:
+// random coordinates of both signs from 1e-6 to 1e6 (across the absolute step's threshold 1/32),
+// ±0 and the threshold itself, with random normal components and ±1, 0.
+TEST(RayOffset, TheLanesOffsetAsTheScalarDoes) {
+  using simd::floats;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> log_mag(-6.0f, 6.0f), unit(-1.0f, 1.0f);
+  std::vector<float> p, n;
+  for (float special : {0.0f, -0.0f, kOffsetOrigin, -kOffsetOrigin, std::nextafter(kOffsetOrigin, 0.0f)})
+    for (float c : {1.0f, -1.0f, 0.0f, 0.3f}) p.push_back(special), n.push_back(c);
+  for (int i = 0; i < 20000; ++i) {
+    p.push_back((rng() & 1 ? -1.0f : 1.0f) * std::pow(10.0f, log_mag(rng)));
+    n.push_back(i % 7 == 0 ? float(int(rng() % 3) - 1) : unit(rng));
+  }
+  while (p.size() % floats::size()) p.push_back(1.0f), n.push_back(1.0f);
+  size_t differ = 0;
+  for (size_t i = 0; i < p.size(); i += floats::size()) {
+    alignas(64) float out[simd::kMaxWidth];
+    simd::store(offset_ray_coordinates(simd::load(&p[i]), simd::load(&n[i])), out);
+    for (size_t j = 0; j < floats::size(); ++j) {
+      const float want = offset_ray_coordinate(p[i + j], n[i + j]);
+      if (std::memcmp(&want, &out[j], sizeof want) != 0 && ++differ <= 5)
+        ADD_FAILURE() << "p " << p[i + j] << " n " << n[i + j] << ": lanes " << out[j] << ", scalar " << want;
+    }
+  }
+  EXPECT_EQ(differ, 0u);
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include <glm/gtc/constants.hpp>
@@ -222,53 +223,62 @@ TEST(Renderer, TheTilesSizeChangesNoPixel) {
   }
 }
 
-// Where every light is an unshadowed point or directional light, the batched models' samples
-// on faces of a SIMD group or more are lit as they are reconstructed (surface_reconstruction.h);
-// a light that casts shadows sends them through the batches instead. A dark one, last, adds 0
-// to every sample: the image must be the same to the bit either way (Lambert, Blinn-Phong and
-// Phong of an integer and a non-integer exponent; faces large, clipped and small; one-sided
-// back faces; 1 and 4 samples a pixel).
+// Where every light is a point or directional light, one at most casting shadows, the batched
+// models' samples on faces of a SIMD group or more are lit as they are reconstructed
+// (surface_reconstruction.h); under two shadowed lights they go through the batches instead.
+// Two dark ones, last, add 0 to every sample and trace no ray: the image must be the same to the
+// bit either way, with the same rays (Lambert, Blinn-Phong and Phong of an integer and a
+// non-integer exponent; faces large, clipped and small; one-sided back faces; 1 and 4 samples a
+// pixel; light 0 unshadowed and shadowed).
 TEST(Renderer, SamplesLitAsReconstructedTakeTheBatchesBits) {
-  for (int spp : {1, 4}) {
-    Scene s = busy_scene(2);
-    s.render.spp = spp;
-    s.render.width = s.render.height = 128;
-    s.lights[0].casts_shadows = s.lights[1].casts_shadows = false;
-    Material phong;
-    phong.name = "phong";
-    phong.model = Phong{7.5f};
-    phong.kd = rgb(0.3f, 0.4f, 0.5f);
-    phong.ks = rgb(0.5f);
-    s.materials.push_back(phong);
-    s.objects[2].material = 2;  // the box: Phong, n = 7.5
-    Object away = s.objects[0];  // a one-sided square turned from the eye: black
-    away.where = "objects[3]";
-    away.two_sided = false;
-    away.world_from_model = glm::translate(mat4(1.0f), vec3(-0.5f, -0.6f, 1.0f)) *
-                            glm::rotate(mat4(1.0f), glm::pi<float>(), vec3(0.0f, 1.0f, 0.0f)) *
-                            glm::scale(mat4(1.0f), vec3(0.3f));
-    s.objects.push_back(away);
-    Object near = s.objects[1];  // a sphere through the near plane: clipped faces
-    near.where = "objects[4]";
-    near.sphere.center = vec3(0.5f, 0.5f, 4.9f);
-    near.sphere.radius = 0.4f;
-    s.objects.push_back(near);
-    const Image lit = render(s);
-    PointLight dark;
-    dark.position = vec3(0.0f, 0.0f, 3.0f);
-    dark.intensity = rgb(0.0f);
-    s.lights.push_back(Light{dark, true});
-    const Image batched = render(s);
-    ASSERT_EQ(lit.pixels.size(), batched.pixels.size());
-    size_t differ = 0, black = 0;
-    for (size_t i = 0; i < lit.pixels.size(); ++i) {
-      differ += std::memcmp(&lit.pixels[i], &batched.pixels[i], sizeof(float)) != 0;
-      black += lit.pixels[i] == 0.0f;
+  for (int spp : {1, 4})
+    for (bool shadowed : {false, true}) {
+      Scene s = busy_scene(2);
+      s.render.spp = spp;
+      s.render.width = s.render.height = 128;
+      s.lights[0].casts_shadows = shadowed;
+      s.lights[1].casts_shadows = false;
+      Material phong;
+      phong.name = "phong";
+      phong.model = Phong{7.5f};
+      phong.kd = rgb(0.3f, 0.4f, 0.5f);
+      phong.ks = rgb(0.5f);
+      s.materials.push_back(phong);
+      s.objects[2].material = 2;  // the box: Phong, n = 7.5
+      Object away = s.objects[0];  // a one-sided square turned from the eye: black
+      away.where = "objects[3]";
+      away.two_sided = false;
+      away.world_from_model = glm::translate(mat4(1.0f), vec3(-0.5f, -0.6f, 1.0f)) *
+                              glm::rotate(mat4(1.0f), glm::pi<float>(), vec3(0.0f, 1.0f, 0.0f)) *
+                              glm::scale(mat4(1.0f), vec3(0.3f));
+      s.objects.push_back(away);
+      Object near = s.objects[1];  // a sphere through the near plane: clipped faces
+      near.where = "objects[4]";
+      near.sphere.center = vec3(0.5f, 0.5f, 4.9f);
+      near.sphere.radius = 0.4f;
+      s.objects.push_back(near);
+      RenderStats lit_stats, batched_stats;
+      const Image lit = render(s, &lit_stats);
+      for (int k = 0; k < 2; ++k) {
+        PointLight dark;
+        dark.position = vec3(0.0f, 0.0f, 3.0f + float(k));
+        dark.intensity = rgb(0.0f);
+        s.lights.push_back(Light{dark, true});
+      }
+      const Image batched = render(s, &batched_stats);
+      const std::string what = std::to_string(spp) + " spp, shadows " + (shadowed ? "on" : "off");
+      ASSERT_EQ(lit.pixels.size(), batched.pixels.size());
+      size_t differ = 0, black = 0;
+      for (size_t i = 0; i < lit.pixels.size(); ++i) {
+        differ += std::memcmp(&lit.pixels[i], &batched.pixels[i], sizeof(float)) != 0;
+        black += lit.pixels[i] == 0.0f;
+      }
+      EXPECT_EQ(differ, 0u) << what;
+      EXPECT_EQ(lit_stats.shadow_rays, batched_stats.shadow_rays) << what;
+      EXPECT_EQ(lit_stats.shadow_rays > 0, shadowed) << what;
+      EXPECT_GT(black, 0u) << what;  // (the back faces, and nothing else black: the scene is lit)
+      EXPECT_LT(black, lit.pixels.size() / 4) << what;
     }
-    EXPECT_EQ(differ, 0u) << spp << " spp";
-    EXPECT_GT(black, 0u);  // (the back faces, and nothing else black: the scene is lit)
-    EXPECT_LT(black, lit.pixels.size() / 4);
-  }
 }
 
 // A progress callback that returns false cancels the render: RenderCancelled.
