@@ -2,25 +2,6 @@
 
 namespace lumen {
 
-// Signed distance-like value of p to plane k; ≥ 0 inside. Planes: w±x, w±y, w±z.
-static inline float plane_value(const vec4& p, int k) {
-  switch (k) {
-    case 0: return near_plane_value(p);  // near first: afterwards w > 0
-    case 1: return p.w - p.z;
-    case 2: return p.w + p.x;
-    case 3: return p.w - p.x;
-    case 4: return p.w + p.y;
-    default: return p.w - p.y;
-  }
-}
-
-unsigned clip_outcode(const vec4& p) {
-  unsigned code = 0;
-  for (int k = 0; k < 6; ++k)
-    if (plane_value(p, k) < 0.0f) code |= 1u << k;
-  return code;
-}
-
 int clip_polygon_homogeneous(const ClipVertex* in, int n, ClipVertex* out) {
   ClipVertex buf[2][kMaxClippedVertices + 6];
   for (int i = 0; i < n; ++i) buf[0][i] = in[i];
