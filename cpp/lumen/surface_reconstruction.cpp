@@ -418,21 +418,14 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   size_t simd_runs = 0;
   const ViewGeometry& g = *f.geometry;
   FaceData face;
-  // (a face among the recent ones when its fetch would begin is not fetched: fresh[run % 32])
-  bool fresh[32];
-  for (uint32_t i = 0; i < std::min(run_count, 24u); ++i) fresh[i] = true;
   for (uint32_t i = 0; i < run_count; ++i) {
-    if (i + 24 < run_count) {
-      const uint32_t id = run_id[i + 24];
-      fresh[(i + 24) % 32] = recent[id % std::size(recent)].id != id;
-      if (fresh[(i + 24) % 32]) __builtin_prefetch(&f.raster->triangle(id));
-    }
-    if (i + 12 < run_count && fresh[(i + 12) % 32]) {
+    if (i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
+    if (i + 12 < run_count) {
       const uint32_t t = f.raster->triangle(run_id[i + 12]).triangle;
       __builtin_prefetch(&g.triangles[t]);
       __builtin_prefetch(&g.triangle_object[t]);
     }
-    if (i + 6 < run_count && fresh[(i + 6) % 32]) {
+    if (i + 6 < run_count) {
       const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 6]).triangle];
       for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
     }
