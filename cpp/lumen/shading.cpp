@@ -338,6 +338,27 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   }
 }
 
+// Whether the batched samples can be lit as they are reconstructed, in registers
+// (reconstruct_tile): every light a point or directional light, one at most casting shadows
+// here, and nothing reading the samples after (the fog, the probe's measures). Fills `lit`.
+static bool lights_in_reconstruction(const FrameShading& f, LightsInReconstruction& lit) {
+  lit.lights.clear();
+  lit.shadowed = -1;
+  if (f.pilot_pass || f.measure_lights || f.scene->fog.mode != Fog::Mode::none) return false;
+  for (size_t l = 0; l < f.lights.size(); ++l) {
+    const ViewLight& light = f.lights[l];
+    if (!batchable(light)) return false;
+    lit.lights.emplace_back(light);
+    if (!(f.tracer && light.casts_shadows)) continue;
+    if (lit.shadowed >= 0) return false;
+    lit.shadowed = int(l);
+    lit.shadow_position = light.point().position;
+    lit.shadow_directional = std::holds_alternative<DirectionalLight>(light.model);
+    lit.rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
+  }
+  return true;
+}
+
 size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc,
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
@@ -353,25 +374,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     for (size_t i = 0; i < size_t(w) * 3; i += 64 / sizeof(float)) __builtin_prefetch(row + i, 1);
     __builtin_prefetch(row + size_t(w) * 3 - 1, 1);
   }
-  // Where every light is a point or directional light, one at most casting shadows here, and
-  // nothing reads the samples after (the fog, the probe's measures), the batched samples are lit
-  // as they are reconstructed, in registers (reconstruct_tile).
   LightsInReconstruction& lit = sc.lit_in_reconstruction;
-  bool light_in_reconstruction = !f.pilot_pass && !f.measure_lights && scene.fog.mode == Fog::Mode::none;
-  lit.lights.clear();
-  lit.shadowed = -1;
-  for (size_t l = 0; l < f.lights.size() && light_in_reconstruction; ++l) {
-    const ViewLight& light = f.lights[l];
-    light_in_reconstruction = batchable(light);
-    if (!light_in_reconstruction) break;
-    lit.lights.emplace_back(light);
-    if (!(f.tracer && light.casts_shadows)) continue;
-    light_in_reconstruction = light_in_reconstruction && lit.shadowed < 0;
-    lit.shadowed = int(l);
-    lit.shadow_position = light.point().position;
-    lit.shadow_directional = std::holds_alternative<DirectionalLight>(light.model);
-    lit.rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
-  }
+  const bool light_in_reconstruction = lights_in_reconstruction(f, lit);
   lit.reset(max_samples);
   sc.radiance.assign(max_samples, rgb(0.0f));
   reconstruct_tile(f, vis, sc.reconstruction, sc.batches, sc.surfaces, count, f.batch_shadows,
