@@ -215,15 +215,14 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
     const GroupRay<floats> r = shadow_ray_group(load(&b.start_x[i]), load(&b.start_y[i]), load(&b.start_z[i]),
                                                 load(&b.gx[i]), load(&b.gy[i]), load(&b.gz[i]), g, reflects(g), x,
                                                 directional);
-    store(r.ox, &rays.ox[i]), store(r.oy, &rays.oy[i]), store(r.oz, &rays.oz[i]);
-    store(r.dx, &rays.dx[i]), store(r.dy, &rays.dy[i]), store(r.dz, &rays.dz[i]), store(r.tfar, &rays.tfar[i]);
+    store(r.ox, rays.ox(i)), store(r.oy, rays.oy(i)), store(r.oz, rays.oz(i));
+    store(r.dx, rays.dx(i)), store(r.dy, rays.dy(i)), store(r.dz, rays.dz(i)), store(r.tfar, rays.tfar(i));
   }
 }
 
 static void record_batch_rays(const ShadowRayBatch& r, size_t count, std::vector<ShadowRay>& out) {
   for (size_t i = 0; i < count; ++i)
-    if (r.tfar[i] >= 0.0f)
-      out.push_back({vec3(r.ox[i], r.oy[i], r.oz[i]), vec3(r.dx[i], r.dy[i], r.dz[i]), r.tfar[i], r.ignored_group});
+    if (r.tfar_of(i) >= 0.0f) out.push_back(r.ray(i));
 }
 
 // Traces the gathered shadow rays and adds what the visible ones carry; empties the batch.
@@ -382,13 +381,13 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                    light_in_reconstruction ? &lit : nullptr, sc.radiance.data());
   size_t rays_traced = 0;
   if (lit.count > 0) {  // their shadow rays, then each sample's radiance, seen or hidden
-    for (size_t i = 0; i < lit.count; ++i) rays_traced += lit.rays.tfar[i] >= 0.0f;
+    for (size_t i = 0; i < lit.count; ++i) rays_traced += lit.rays.tfar_of(i) >= 0.0f;
     if (sc.recorded) record_batch_rays(lit.rays, lit.count, *sc.recorded);
     const auto t0 = std::chrono::steady_clock::now();
     f.tracer->trace(lit.rays, lit.count);
     sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     for (size_t i = 0; i < lit.count; ++i) {
-      const bool seen = lit.rays.tfar[i] >= 0.0f;
+      const bool seen = lit.rays.tfar_of(i) >= 0.0f;
       sc.radiance[lit.sample[i]] = seen ? rgb(lit.seen_r[i], lit.seen_g[i], lit.seen_b[i])
                                         : rgb(lit.hidden_r[i], lit.hidden_g[i], lit.hidden_b[i]);
     }
@@ -528,10 +527,9 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       // tfar of each sample's ray, < 0 where it does not reach the light (adding 0 where nothing
       // is reflected or the light is occluded: the same as not adding; &, not &&, so that the
       // loop has no branch)
-      const float* reached = sc.batch_rays.tfar.data();
-#pragma GCC ivdep
+      const ShadowRayBatch& reached = sc.batch_rays;
       for (size_t i = 0; i < b.size(); ++i) {
-        const bool lit = reflects(cr[i], cg[i], cb[i]) & (reached[i] >= 0.0f);
+        const bool lit = reflects(cr[i], cg[i], cb[i]) & (reached.tfar_of(i) >= 0.0f);
         rr[i] += lit ? cr[i] : 0.0f, rg[i] += lit ? cg[i] : 0.0f, rb[i] += lit ? cb[i] : 0.0f;
       }
     }

@@ -1,6 +1,7 @@
 #include "shadow_rays.h"
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -176,9 +177,39 @@ void ShadowRayTracer::trace(const ShadowRay* rays, size_t count, uint8_t* visibl
   }
 }
 
+// A batch's packet is traced as an RTCRay16.
+static_assert(sizeof(ShadowRayBatch::Packet) == sizeof(RTCRay16) && alignof(ShadowRayBatch::Packet) >= alignof(RTCRay16));
+static_assert(offsetof(ShadowRayBatch::Packet, ox) == offsetof(RTCRay16, org_x) &&
+              offsetof(ShadowRayBatch::Packet, oy) == offsetof(RTCRay16, org_y) &&
+              offsetof(ShadowRayBatch::Packet, oz) == offsetof(RTCRay16, org_z) &&
+              offsetof(ShadowRayBatch::Packet, tnear) == offsetof(RTCRay16, tnear) &&
+              offsetof(ShadowRayBatch::Packet, dx) == offsetof(RTCRay16, dir_x) &&
+              offsetof(ShadowRayBatch::Packet, dy) == offsetof(RTCRay16, dir_y) &&
+              offsetof(ShadowRayBatch::Packet, dz) == offsetof(RTCRay16, dir_z) &&
+              offsetof(ShadowRayBatch::Packet, time) == offsetof(RTCRay16, time) &&
+              offsetof(ShadowRayBatch::Packet, tfar) == offsetof(RTCRay16, tfar) &&
+              offsetof(ShadowRayBatch::Packet, mask) == offsetof(RTCRay16, mask) &&
+              offsetof(ShadowRayBatch::Packet, id) == offsetof(RTCRay16, id) &&
+              offsetof(ShadowRayBatch::Packet, flags) == offsetof(RTCRay16, flags));
+
 void ShadowRayBatch::reserve(size_t count) {
-  if (tfar.size() >= count) return;
-  for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &tfar}) v->resize(count);
+  const size_t n = (count + 15) / 16;
+  if (packets.size() >= n) return;
+  const size_t old = packets.size();
+  packets.resize(n);
+  for (size_t p = old; p < n; ++p)
+    for (size_t i = 0; i < 16; ++i) {
+      Packet& k = packets[p];
+      k.tnear[i] = k.time[i] = 0.0f;
+      k.mask[i] = 0xffffffffu;
+      k.flags[i] = 0;
+    }
+}
+
+ShadowRay ShadowRayBatch::ray(size_t i) const {
+  const Packet& k = packets[i / 16];
+  const size_t j = i % 16;
+  return {vec3(k.ox[j], k.oy[j], k.oz[j]), vec3(k.dx[j], k.dy[j], k.dz[j]), k.tfar[j], ignored_group};
 }
 
 void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
@@ -187,33 +218,23 @@ void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
 #endif
-  alignas(64) RTCRay16 packet;
-  for (size_t i = 0; i < 16; ++i) {
-    packet.tnear[i] = 0.0f;
-    packet.time[i] = 0.0f;
-    packet.mask[i] = 0xffffffffu;
-    packet.id[i] = rays.ignored_group;
-    packet.flags[i] = 0;
-  }
   for (size_t base = 0; base < count; base += 16) {
-    const size_t n = std::min<size_t>(16, count - base);
+    ShadowRayBatch::Packet& packet = rays.packets[base / 16];
     alignas(64) int valid[16];
     bool any = false;
     for (size_t i = 0; i < 16; ++i) {
-      const size_t r = base + std::min(i, n - 1);
-      valid[i] = i < n && rays.tfar[r] >= 0.0f ? -1 : 0;
+      valid[i] = base + i < count && packet.tfar[i] >= 0.0f ? -1 : 0;
       any = any | (valid[i] != 0);
-      packet.org_x[i] = rays.ox[r], packet.org_y[i] = rays.oy[r], packet.org_z[i] = rays.oz[r];
-      packet.dir_x[i] = rays.dx[r], packet.dir_y[i] = rays.dy[r], packet.dir_z[i] = rays.dz[r];
-      packet.tfar[i] = rays.tfar[r];
+      packet.id[i] = rays.ignored_group;
     }
     if (!any) continue;
+    // (an occluded ray comes back with tfar = -inf)
+    RTCRay16* ray16 = reinterpret_cast<RTCRay16*>(&packet);
 #if LUMEN_EMBREE_MAJOR >= 4
-    rtcOccluded16(valid, impl_->scene, &packet, nullptr);
+    rtcOccluded16(valid, impl_->scene, ray16, nullptr);
 #else
-    rtcOccluded16(valid, impl_->scene, &context, &packet);
+    rtcOccluded16(valid, impl_->scene, &context, ray16);
 #endif
-    for (size_t i = 0; i < n; ++i) rays.tfar[base + i] = packet.tfar[i];  // -inf where occluded
   }
 }
 

@@ -18,13 +18,28 @@ struct ShadowRay {
   uint32_t ignored_group = 0;  // 1 + the index of a triangle group this ray passes through
 };
 
-// Shadow rays in structure-of-arrays form, as the batched lights make them (shading.cpp): ray i
-// is traced where tfar[i] >= 0, and comes back with tfar[i] < 0 where it is occluded (or was
-// not traced). The arrays only grow.
+// Shadow rays in packets of 16, as the batched lights make them (shading.cpp), in the layout of
+// Embree's RTCRay16 (which shadow_rays.cpp checks), so that a packet is traced where it lies:
+// ray i, lane i % 16 of packet i / 16, is traced where its tfar >= 0, and comes back with tfar < 0
+// where it is occluded (or was not traced). A SIMD group of rays stored from ray i stays in one
+// packet when its width divides 16 and i. The packets only grow.
 struct ShadowRayBatch {
-  std::vector<float> ox, oy, oz, dx, dy, dz, tfar;
+  struct alignas(64) Packet {
+    float ox[16], oy[16], oz[16], tnear[16], dx[16], dy[16], dz[16], time[16], tfar[16];
+    uint32_t mask[16], id[16], flags[16];
+  };
+  std::vector<Packet> packets;
   uint32_t ignored_group = 0;  // of every ray (ShadowRay::ignored_group)
-  void reserve(size_t count);
+  void reserve(size_t count);  // room for `count` rays
+  float* ox(size_t i) { return &packets[i / 16].ox[i % 16]; }
+  float* oy(size_t i) { return &packets[i / 16].oy[i % 16]; }
+  float* oz(size_t i) { return &packets[i / 16].oz[i % 16]; }
+  float* dx(size_t i) { return &packets[i / 16].dx[i % 16]; }
+  float* dy(size_t i) { return &packets[i / 16].dy[i % 16]; }
+  float* dz(size_t i) { return &packets[i / 16].dz[i % 16]; }
+  float* tfar(size_t i) { return &packets[i / 16].tfar[i % 16]; }
+  float tfar_of(size_t i) const { return packets[i / 16].tfar[i % 16]; }
+  ShadowRay ray(size_t i) const;  // (without its group)
 };
 
 // A run of triangles that some rays pass through: an area light's own surface, which must not

@@ -322,9 +322,9 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
       store(select(r.kept, hidden_green, 0.0f), &lit.hidden_g[at]);
       store(select(r.kept, hidden_blue, 0.0f), &lit.hidden_b[at]);
       store(r.sample, &lit.sample[at]);
-      store(ray.ox, &lit.rays.ox[at]), store(ray.oy, &lit.rays.oy[at]), store(ray.oz, &lit.rays.oz[at]);
-      store(ray.dx, &lit.rays.dx[at]), store(ray.dy, &lit.rays.dy[at]), store(ray.dz, &lit.rays.dz[at]);
-      store(ray.tfar, &lit.rays.tfar[at]);
+      store(ray.ox, lit.rays.ox(at)), store(ray.oy, lit.rays.oy(at)), store(ray.oz, lit.rays.oz(at));
+      store(ray.dx, lit.rays.dx(at)), store(ray.dy, lit.rays.dy(at)), store(ray.dz, lit.rays.dz(at));
+      store(ray.tfar, lit.rays.tfar(at));
       continue;
     }
     // (through memory: faster than taking the lanes from the registers one by one)

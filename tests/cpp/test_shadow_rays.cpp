@@ -97,12 +97,12 @@ TEST(ShadowRays, EveryWayOfTracingAndEitherBvhGivesTheSameAnswers) {
     for (size_t i = 0; i < rays.size(); ++i) {
       if (rays[i].ignored_group != group) continue;
       const size_t k = index.size();
-      batch.ox[k] = rays[i].origin.x, batch.oy[k] = rays[i].origin.y, batch.oz[k] = rays[i].origin.z;
-      batch.dx[k] = rays[i].direction.x, batch.dy[k] = rays[i].direction.y, batch.dz[k] = rays[i].direction.z;
-      batch.tfar[k] = rays[i].tfar;
+      *batch.ox(k) = rays[i].origin.x, *batch.oy(k) = rays[i].origin.y, *batch.oz(k) = rays[i].origin.z;
+      *batch.dx(k) = rays[i].direction.x, *batch.dy(k) = rays[i].direction.y, *batch.dz(k) = rays[i].direction.z;
+      *batch.tfar(k) = rays[i].tfar;
       index.push_back(i);
     }
     medium.trace(batch, index.size());
-    for (size_t k = 0; k < index.size(); ++k) EXPECT_EQ(batch.tfar[k] >= 0.0f, packets[index[k]] == 1) << k;
+    for (size_t k = 0; k < index.size(); ++k) EXPECT_EQ(batch.tfar_of(k) >= 0.0f, packets[index[k]] == 1) << k;
   }
 }
