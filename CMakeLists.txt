@@ -71,6 +71,7 @@ add_library(lumen_core STATIC
   cpp/lumen/mesh.cpp
   cpp/lumen/mesh_topology.cpp
   cpp/lumen/parallel.cpp
+  cpp/lumen/planar_occluders.cpp
   cpp/lumen/obj_loader.cpp
   cpp/lumen/primitives.cpp
   cpp/lumen/rasterizer.cpp

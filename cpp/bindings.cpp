@@ -145,6 +145,7 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["bvh_built"] = s.bvh_built;
   d["bvh_refined"] = s.bvh_refined;
   d["bvh_quality"] = s.bvh_quality.empty() ? py::none() : py::object(py::str(s.bvh_quality));
+  d["planar_occluders"] = s.planar_occluders;
   d["geometry_built"] = s.geometry_built;
   d["setup_built"] = s.setup_built;
   d["ms_tiles"] = s.ms_tiles;

@@ -300,13 +300,19 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       cache->tracer.reset();
       if (!same) cache->bvh_positions = geometry.position, cache->bvh_triangles = geometry.triangles;
       cache->bvh_quality = same ? BvhQuality::medium : BvhQuality::low;
+      std::vector<TriangleGroup> object_runs;  // (those that are planar occluders get a BVH of their own)
+      for (size_t o = 0; o < scene.objects.size(); ++o)
+        if (scene.objects[o].emitter_light < 0)
+          object_runs.push_back({geometry.object_first_triangle[o],
+                                 geometry.object_first_triangle[o + 1] - geometry.object_first_triangle[o]});
       cache->tracer = std::make_unique<ShadowRayTracer>(cache->bvh_positions.data(), geometry.vertex_count(),
                                                         cache->bvh_triangles.data(), cache->bvh_triangles.size(),
-                                                        groups, cache->bvh_quality);
+                                                        groups, cache->bvh_quality, object_runs);
       if (!same) cache->bvh_source = std::move(source), cache->bvh_build_ms = ms_since(build), cache->bvh_ray_ms = 0.0;
       (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
     stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
+    stats.planar_occluders = cache->tracer->planar_occluders();
     shading.tracer = cache->tracer.get();
     for (const ViewLight& light : shading.lights)
       shading.batch_shadows = shading.batch_shadows || (light.casts_shadows && batchable(light));

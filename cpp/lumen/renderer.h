@@ -29,6 +29,7 @@ struct RenderStats {
   bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
   bool bvh_refined = false;  // the BVH served again, rebuilt first for faster rays (renderer.cpp)
   std::string bvh_quality;  // the BVH traced: "low" or "medium" (shadow_rays.h), "" without one
+  size_t planar_occluders = 0;  // objects the rays pass through only where they may meet them
   // quality "auto", false: its passes' view-space geometry (same camera and objects) / set-up and
   // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;

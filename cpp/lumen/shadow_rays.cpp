@@ -1,11 +1,14 @@
 #include "shadow_rays.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+
+#include "planar_occluders.h"
 
 #if LUMEN_EMBREE_MAJOR >= 4
 #include <embree4/rtcore.h>
@@ -57,6 +60,70 @@ void pass_through_own_group(const RTCFilterFunctionNArguments* args) {
 struct ShadowRayTracer::Impl {
   RTCScene scene = nullptr;
   std::vector<unsigned> group_ids;  // user data of the group geometries (stable addresses)
+  std::vector<PlanarOccluder> planes;
+  RTCScene planes_scene = nullptr;  // their triangles (null without any)
+  vec3 planes_centre{0.0f};         // a sphere holding them all
+  float planes_radius = 0.0f;
+  // Which of the rays in lanes may meet a planar occluder (and so must pass through planes_scene
+  // too).
+  template <class F>
+  [[gnu::always_inline]] typename F::mask_type may_meet_planes(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy,
+                                        const F& dz, const F& tfar) const {
+    const Segments<F> s = shadow_segments(ox, oy, oz, dx, dy, dz, tfar, planes_centre, planes_radius);
+    typename F::mask_type missed(true);
+    for (const PlanarOccluder& p : planes) missed = missed && segments_miss(p, s);
+    return !missed;
+  }
+  // The query's context (Embree 3: an argument of its own; Embree 4: none).
+  struct Context {
+#if LUMEN_EMBREE_MAJOR < 4
+    RTCIntersectContext context;
+    explicit Context(bool coherent) {
+      rtcInitIntersectContext(&context);
+      if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    }
+#else
+    explicit Context(bool) {}
+#endif
+  };
+  void occluded1(RTCScene s, RTCRay& ray, Context& c) const {
+#if LUMEN_EMBREE_MAJOR >= 4
+    (void)c;
+    rtcOccluded1(s, &ray, nullptr);
+#else
+    rtcOccluded1(s, &c.context, &ray);
+#endif
+  }
+  void occluded16(const int* valid, RTCScene s, RTCRay16& ray, Context& c) const {
+#if LUMEN_EMBREE_MAJOR >= 4
+    (void)c;
+    rtcOccluded16(valid, s, &ray, nullptr);
+#else
+    rtcOccluded16(valid, s, &c.context, &ray);
+#endif
+  }
+  // The packet's valid rays through the main BVH, then those still unoccluded that may meet a
+  // planar occluder through theirs (an occluded ray comes back with tfar = -inf).
+  void occluded16(int* valid, RTCRay16& ray, Context& c) const {
+    occluded16(valid, scene, ray, c);
+    if (!planes_scene) return;
+    using simd::floats;
+    using ints = simd::int32s;
+    bool any = false;
+    for (size_t i = 0; i < 16; i += floats::size()) {
+      const auto load = [&](const float* v) { return simd::load(v + i); };
+      const floats tfar = load(ray.tfar);
+      const auto meet = may_meet_planes(load(ray.org_x), load(ray.org_y), load(ray.org_z), load(ray.dir_x),
+                                        load(ray.dir_y), load(ray.dir_z), tfar) &&
+                        tfar >= 0.0f;
+      // (-1 where it was valid, and still unoccluded, may meet them; else 0)
+      const ints again = ints(valid + i, simd::stdx::element_aligned) &
+                         -simd::stdx::static_simd_cast<ints>(simd::select(meet, 1.0f, 0.0f));
+      again.copy_to(valid + i, simd::stdx::element_aligned);
+      any = any || simd::stdx::any_of(again != 0);
+    }
+    if (any) occluded16(valid, planes_scene, ray, c);
+  }
 };
 
 namespace {
@@ -82,7 +149,7 @@ void attach(RTCDevice dev, RTCScene scene, const vec3* positions, size_t vertex_
 
 ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, const uvec3* triangles,
                                  size_t triangle_count, const std::vector<TriangleGroup>& groups,
-                                 BvhQuality bvh_quality)
+                                 BvhQuality bvh_quality, const std::vector<TriangleGroup>& objects)
     : impl_(new Impl) {
   static std::mutex device_mutex;
   std::lock_guard<std::mutex> lock(device_mutex);
@@ -90,33 +157,72 @@ ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, con
   impl_->scene = rtcNewScene(dev);
   const RTCBuildQuality quality = bvh_quality == BvhQuality::medium ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_LOW;
   rtcSetSceneBuildQuality(impl_->scene, quality);
-  // The triangles outside the groups as one geometry (the runs between groups), each group as
-  // its own geometry with the pass-through filter.
+  // The runs of triangles: each group as its own geometry with the pass-through filter, the
+  // planar occluders (of the objects outside the groups) into their own scene, the rest as one
+  // geometry per run between them.
+  struct Run {
+    size_t first, count;
+    int group;  // 1-based, 0: none, -1: a planar occluder
+  };
+  std::vector<Run> runs;
   impl_->group_ids.resize(groups.size());
-  size_t at = 0;
-  for (size_t g = 0; g <= groups.size(); ++g) {
-    size_t end = g < groups.size() ? groups[g].first : triangle_count;
-    if (end > at) attach(dev, impl_->scene, positions, vertex_count, triangles, at, end - at, nullptr, quality);
-    if (g == groups.size()) break;
+  for (size_t g = 0; g < groups.size(); ++g) {
     impl_->group_ids[g] = unsigned(g + 1);
-    if (groups[g].count > 0)
-      attach(dev, impl_->scene, positions, vertex_count, triangles, groups[g].first, groups[g].count,
-             &impl_->group_ids[g], quality);
-    at = groups[g].first + groups[g].count;
+    if (groups[g].count > 0) runs.push_back({groups[g].first, groups[g].count, int(g + 1)});
+  }
+  const auto in_a_group = [&](const TriangleGroup& o) {
+    for (const TriangleGroup& g : groups)
+      if (o.first < g.first + g.count && g.first < o.first + o.count) return true;
+    return false;
+  };
+  for (const TriangleGroup& o : objects) {
+    if (o.count == 0 || o.first + o.count > triangle_count || in_a_group(o)) continue;
+    if (auto plane = fit_planar_occluder(positions, triangles, o.first, o.count)) {
+      impl_->planes.push_back(*plane);
+      runs.push_back({o.first, o.count, -1});
+    }
+  }
+  std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.first < b.first; });
+  if (!impl_->planes.empty()) {
+    dvec3 lo(impl_->planes[0].cx, impl_->planes[0].cy, impl_->planes[0].cz), hi = lo;
+    for (const PlanarOccluder& p : impl_->planes)
+      lo = glm::min(lo, dvec3(p.cx, p.cy, p.cz) - double(p.radius)), hi = glm::max(hi, dvec3(p.cx, p.cy, p.cz) + double(p.radius));
+    const dvec3 centre = 0.5 * (lo + hi);
+    double radius = 0.0;
+    for (const PlanarOccluder& p : impl_->planes)
+      radius = std::max(radius, glm::length(dvec3(p.cx, p.cy, p.cz) - centre) + double(p.radius));
+    impl_->planes_centre = vec3(centre);
+    impl_->planes_radius = float(radius * (1.0 + 1e-6)) + float(glm::length(centre) * 1e-6);
+    impl_->planes_scene = rtcNewScene(dev);
+    rtcSetSceneBuildQuality(impl_->planes_scene, quality);
+  }
+  size_t at = 0;
+  for (size_t r = 0; r <= runs.size(); ++r) {
+    const size_t end = r < runs.size() ? runs[r].first : triangle_count;
+    if (end > at) attach(dev, impl_->scene, positions, vertex_count, triangles, at, end - at, nullptr, quality);
+    if (r == runs.size()) break;
+    const Run& run = runs[r];
+    if (run.group > 0)
+      attach(dev, impl_->scene, positions, vertex_count, triangles, run.first, run.count,
+             &impl_->group_ids[size_t(run.group - 1)], quality);
+    else
+      attach(dev, impl_->planes_scene, positions, vertex_count, triangles, run.first, run.count, nullptr, quality);
+    at = std::max(at, run.first + run.count);
   }
   rtcCommitScene(impl_->scene);
+  if (impl_->planes_scene) rtcCommitScene(impl_->planes_scene);
   throw_if_error("building the shadow-ray BVH");
 }
 
 ShadowRayTracer::~ShadowRayTracer() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->planes_scene) rtcReleaseScene(impl_->planes_scene);
 }
 
+size_t ShadowRayTracer::planar_occluders() const { return impl_->planes.size(); }
+
 void ShadowRayTracer::trace_single(const ShadowRay* rays, size_t count, uint8_t* visible) const {
-#if LUMEN_EMBREE_MAJOR < 4
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-#endif
+  Impl::Context context(false);
   for (size_t i = 0; i < count; ++i) {
     const ShadowRay& r = rays[i];
     RTCRay ray;
@@ -132,21 +238,18 @@ void ShadowRayTracer::trace_single(const ShadowRay* rays, size_t count, uint8_t*
     ray.mask = 0xffffffffu;
     ray.id = r.ignored_group;
     ray.flags = 0;
-#if LUMEN_EMBREE_MAJOR >= 4
-    rtcOccluded1(impl_->scene, &ray, nullptr);
-#else
-    rtcOccluded1(impl_->scene, &context, &ray);
-#endif
+    impl_->occluded1(impl_->scene, ray, context);
+    using one = simd::stdx::simd<float, simd::stdx::simd_abi::scalar>;
+    if (impl_->planes_scene && ray.tfar >= 0.0f &&
+        impl_->may_meet_planes(one(ray.org_x), one(ray.org_y), one(ray.org_z), one(ray.dir_x), one(ray.dir_y),
+                               one(ray.dir_z), one(ray.tfar))[0])
+      impl_->occluded1(impl_->planes_scene, ray, context);
     visible[i] = ray.tfar >= 0.0f ? 1 : 0;
   }
 }
 
 void ShadowRayTracer::trace(const ShadowRay* rays, size_t count, uint8_t* visible) const {
-#if LUMEN_EMBREE_MAJOR < 4
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-#endif
+  Impl::Context context(true);
   for (size_t base = 0; base < count; base += 16) {
     const size_t n = std::min<size_t>(16, count - base);
     alignas(64) RTCRay16 packet;
@@ -167,12 +270,7 @@ void ShadowRayTracer::trace(const ShadowRay* rays, size_t count, uint8_t* visibl
       packet.id[i] = r.ignored_group;
       packet.flags[i] = 0;
     }
-#if LUMEN_EMBREE_MAJOR >= 4
-    rtcOccluded16(valid, impl_->scene, &packet, nullptr);
-#else
-    rtcOccluded16(valid, impl_->scene, &context, &packet);
-#endif
-    // An occluded ray comes back with tfar = -inf.
+    impl_->occluded16(valid, packet, context);
     for (size_t i = 0; i < n; ++i) visible[base + i] = packet.tfar[i] >= 0.0f ? 1 : 0;
   }
 }
@@ -213,11 +311,7 @@ ShadowRay ShadowRayBatch::ray(size_t i) const {
 }
 
 void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
-#if LUMEN_EMBREE_MAJOR < 4
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-#endif
+  Impl::Context context(true);
   for (size_t base = 0; base < count; base += 16) {
     ShadowRayBatch::Packet& packet = rays.packets[base / 16];
     alignas(64) int valid[16];
@@ -228,13 +322,7 @@ void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
       packet.id[i] = rays.ignored_group;
     }
     if (!any) continue;
-    // (an occluded ray comes back with tfar = -inf)
-    RTCRay16* ray16 = reinterpret_cast<RTCRay16*>(&packet);
-#if LUMEN_EMBREE_MAJOR >= 4
-    rtcOccluded16(valid, impl_->scene, ray16, nullptr);
-#else
-    rtcOccluded16(valid, impl_->scene, &context, ray16);
-#endif
+    impl_->occluded16(valid, *reinterpret_cast<RTCRay16*>(&packet), context);
   }
 }
 

@@ -57,10 +57,13 @@ enum class BvhQuality { low, medium };
 class ShadowRayTracer {
  public:
   // `positions` must hold vertex_count + 1 elements (Embree reads 16 bytes per vertex) and stay
-  // alive as long as the tracer.
+  // alive as long as the tracer. `objects`: runs of triangles outside the groups (the scene's
+  // objects) that may be planar occluders (planar_occluders.h): those that are go into a BVH of
+  // their own, which a ray passes through only where it may meet them.
   ShadowRayTracer(const vec3* positions, size_t vertex_count, const uvec3* triangles,
                   size_t triangle_count, const std::vector<TriangleGroup>& groups = {},
-                  BvhQuality quality = BvhQuality::low);
+                  BvhQuality quality = BvhQuality::low, const std::vector<TriangleGroup>& objects = {});
+  size_t planar_occluders() const;  // how many of `objects` were
   ~ShadowRayTracer();
   ShadowRayTracer(const ShadowRayTracer&) = delete;
   ShadowRayTracer& operator=(const ShadowRayTracer&) = delete;

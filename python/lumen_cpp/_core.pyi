@@ -27,6 +27,7 @@ class _RenderReport(TypedDict):
     bvh_built: bool  # a new BVH for this frame's geometry (false: none, or the last frame's served again)
     bvh_refined: bool  # the last frame's, rebuilt first for faster rays (Embree's medium quality)
     bvh_quality: str | None  # the BVH traced: "low" or "medium"; None without shadow rays
+    planar_occluders: int  # planar objects in a BVH of their own, traced only by rays that may meet them
     geometry_built: bool  # quality "auto", false: its passes' vertex stage served again
     setup_built: bool  # quality "auto", false: their set-up and bins too (the same size and tiles)
     ms_tiles: float

@@ -1,8 +1,9 @@
 // Shadow rays through Embree (shadow_rays.h): what a ray between two points finds, the triangle
 // groups that rays of their own light pass through, and the same answers from every way of
-// tracing them and from both BVH qualities.
+// tracing them, from both BVH qualities, and with a planar occluder in a BVH of its own.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -105,4 +106,65 @@ TEST(ShadowRays, EveryWayOfTracingAndEitherBvhGivesTheSameAnswers) {
     medium.trace(batch, index.size());
     for (size_t k = 0; k < index.size(); ++k) EXPECT_EQ(batch.tfar_of(k) >= 0.0f, packets[index[k]] == 1) << k;
   }
+}
+
+// A floor (a planar occluder, in a BVH of its own) under 200 random triangles: a tracer told of
+// it gives every ray the answer of one that is not, through packets, batches and single rays:
+// rays from the floor up (as its own samples' rays leave it, a few hundred ulps above), from
+// just under it, across it, along it, and toward a light at infinity.
+TEST(ShadowRays, APlanarOccluderInItsOwnBvhChangesNoAnswer) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), log_gap(-6.0f, 0.0f);
+  auto point = [&] { return vec3(u(rng), u(rng), u(rng)); };
+  std::vector<vec3> positions;
+  std::vector<uvec3> triangles;
+  for (uint32_t t = 0; t < 200; ++t) {
+    const vec3 c = point() + vec3(0.0f, 1.2f, 0.0f);
+    for (int k = 0; k < 3; ++k) positions.push_back(c + 0.2f * point());
+    triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  }
+  const float y = -0.4f;  // the floor, tilted a little
+  const uint32_t f = uint32_t(positions.size());
+  for (vec2 c : {vec2(-3, -3), vec2(3, -3), vec2(3, 3), vec2(-3, 3)}) positions.emplace_back(c.x, y + 0.01f * c.x, c.y);
+  triangles.push_back({f, f + 2, f + 1}), triangles.push_back({f, f + 3, f + 2});
+  positions.emplace_back(0.0f);  // (the padding element)
+  const size_t vertices = positions.size() - 1;
+  const std::vector<TriangleGroup> objects{{0, 200}, {200, 2}};
+  std::vector<ShadowRay> rays;
+  for (int i = 0; i < 4000; ++i) {
+    const vec2 at(2.5f * u(rng), 2.5f * u(rng));
+    const float floor_y = y + 0.01f * at.x;
+    const float gap = (i % 4 == 0 ? -1.0f : 1.0f) * std::pow(10.0f, log_gap(rng));
+    const vec3 from(at.x, floor_y + gap, at.y);
+    if (i % 7 == 0) {  // toward a light at infinity, up or down
+      const vec3 d = glm::normalize(point() + vec3(0.0f, i % 2 ? 1.0f : -0.2f, 0.0f));
+      rays.push_back({from, d, INFINITY, 0u});
+    } else {
+      rays.push_back(between(from, i % 5 == 0 ? vec3(3.0f * u(rng), y, 3.0f * u(rng)) : 3.0f * point() + vec3(0, 1.5f, 0)));
+    }
+  }
+  const ShadowRayTracer plain(positions.data(), vertices, triangles.data(), triangles.size());
+  const ShadowRayTracer culled(positions.data(), vertices, triangles.data(), triangles.size(), {}, BvhQuality::low,
+                               objects);
+  EXPECT_EQ(plain.planar_occluders(), 0u);
+  EXPECT_EQ(culled.planar_occluders(), 1u);  // (the random triangles are not planar)
+  std::vector<uint8_t> want(rays.size()), packets(rays.size()), single(rays.size());
+  plain.trace(rays.data(), rays.size(), want.data());
+  culled.trace(rays.data(), rays.size(), packets.data());
+  culled.trace_single(rays.data(), rays.size(), single.data());
+  EXPECT_EQ(packets, want);
+  EXPECT_EQ(single, want);
+  ShadowRayBatch batch;
+  batch.reserve(rays.size());
+  for (size_t k = 0; k < rays.size(); ++k) {
+    *batch.ox(k) = rays[k].origin.x, *batch.oy(k) = rays[k].origin.y, *batch.oz(k) = rays[k].origin.z;
+    *batch.dx(k) = rays[k].direction.x, *batch.dy(k) = rays[k].direction.y, *batch.dz(k) = rays[k].direction.z;
+    *batch.tfar(k) = rays[k].tfar;
+  }
+  culled.trace(batch, rays.size());
+  size_t differ = 0, visible = 0;
+  for (size_t k = 0; k < rays.size(); ++k) differ += (batch.tfar_of(k) >= 0.0f) != (want[k] == 1), visible += want[k];
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(visible, rays.size() / 5);  // (both kinds of answer among them)
+  EXPECT_LT(visible, rays.size() * 4 / 5);
 }

@@ -126,3 +126,14 @@ def test_one_scene_rendered_from_four_threads_at_once():
         t.join()
     for img in images:
         assert np.array_equal(img, expected)
+
+
+def test_the_planar_objects_get_a_bvh_of_their_own():
+    # the Cornell box's five walls are planar (its boxes and the sphere grid's spheres are not);
+    # their BVH is traced only by rays that may meet them (that the answers stay the same:
+    # tests/cpp/test_shadow_rays.cpp and test_planar_occluders.cpp)
+    sc = lumen_cpp.load_scene("scenes/cornell.json")
+    assert lumen_cpp.render(sc, report=True, width=96, height=96)[1]["planar_occluders"] == 5
+    grid = lumen_cpp.load_scene(sphere_grid_scene(3000, grid=3, size=64, lights=1, shadows=True))
+    assert lumen_cpp.render(grid, report=True)[1]["planar_occluders"] == 1  # the ground
+    assert lumen_cpp.render(grid, report=True, shadows=False)[1]["planar_occluders"] == 0
