@@ -8,6 +8,25 @@ namespace lumen {
 std::optional<PlanarOccluder> fit_planar_occluder(const vec3* positions, const uvec3* triangles, size_t first,
                                                   size_t count) {
   if (count == 0) return std::nullopt;
+  // First, cheaply, a curved mesh (most are) turned away: 64 of its triangles, spread over it,
+  // against the plane of the first that has one, at a tolerance 100 times the final one's.
+  {
+    size_t first_plane = first;
+    dvec3 a(0.0), n(0.0);
+    for (; first_plane < first + count; ++first_plane) {
+      a = dvec3(positions[triangles[first_plane].x]);
+      n = glm::cross(dvec3(positions[triangles[first_plane].y]) - a, dvec3(positions[triangles[first_plane].z]) - a);
+      if (glm::length(n) > 0.0) break;
+    }
+    if (first_plane == first + count) return std::nullopt;
+    n = glm::normalize(n);
+    const size_t step = std::max<size_t>(1, count / 64);
+    for (size_t t = first; t < first + count; t += step)
+      for (int k = 0; k < 3; ++k) {
+        const dvec3 v(positions[triangles[t][k]]);
+        if (std::fabs(glm::dot(n, v - a)) > 1e-3 * glm::length(v - a)) return std::nullopt;
+      }
+  }
   // The plane of the largest triangle, in double.
   dvec3 normal(0.0), origin(0.0);
   double largest = 0.0;
