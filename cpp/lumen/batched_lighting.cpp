@@ -120,7 +120,7 @@ using namespace simd;
 static_assert(SampleBatch::kLanes % kWidth == 0, "a batch pads its arrays to whole groups");
 
 // lobe^n (power.h): squaring in double, every sample through the bits of its n.
-[[gnu::always_inline]] static inline floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e,
+LUMEN_KERNEL static floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e,
                                                       const floats& lobe) {
   if (!e.integer) {  // some n is not an integer: std::pow, sample by sample
     alignas(64) float out[kWidth];

@@ -30,14 +30,14 @@ struct GroupLight {
 
 // glm::clamp(x, 0, 1) as GLM computes it: min(max(x, 0), 1), with std::max/min's comparisons.
 template <class F>
-[[gnu::always_inline]] inline F clamp01(const F& x) {
+LUMEN_KERNEL F clamp01(const F& x) {
   const F lo = simd::select(x < 0.0f, 0.0f, x);
   return simd::select(F(1.0f) < lo, 1.0f, lo);
 }
 
 // lobe^m for one integer m >= 0 at every lane (power.h's power_by_squaring, in double).
 template <class F>
-[[gnu::always_inline]] inline F uniform_power(const F& lobe, int32_t m) {
+LUMEN_KERNEL F uniform_power(const F& lobe, int32_t m) {
   using D = simd::doubles_for<F>;
   D base = simd::stdx::static_simd_cast<D>(lobe), pw = 1.0;
   for (; m != 0; m >>= 1) {
@@ -52,7 +52,7 @@ template <class F>
 // Material::brdf and shading.cpp's reflected() form it; power(lobe) raises the specular lobe to
 // the samples' exponents.
 template <BatchModel Model, bool Point, class F, class Power>
-[[gnu::always_inline]] inline GroupLight<F> light_group(const GroupSurface<F>& s, const FlatLight& light,
+LUMEN_KERNEL GroupLight<F> light_group(const GroupSurface<F>& s, const FlatLight& light,
                                                        Power&& power) {
   using simd::select;
   GroupLight<F> out;
@@ -105,7 +105,7 @@ template <BatchModel Model, bool Point, class F, class Power>
 
 // Whether a light reflects anything off a sample (its r, g, b above): with | on the lanes.
 template <class F>
-[[gnu::always_inline]] inline auto reflects(const GroupLight<F>& g) {
+LUMEN_KERNEL auto reflects(const GroupLight<F>& g) {
   return (g.r > 0.0f) || (g.g > 0.0f) || (g.b > 0.0f);
 }
 
@@ -117,7 +117,7 @@ struct GroupRay {
 
 // offset_ray_coordinate() in lanes (ray_offset.h).
 template <class F>
-[[gnu::always_inline]] inline F offset_ray_coordinates(const F& p, const F& n) {
+LUMEN_KERNEL F offset_ray_coordinates(const F& p, const F& n) {
   using I = simd::int32s_for<F>;
   const auto negative = p < 0.0f;
   // (bits ± int(256·n): int(256·-n) is -int(256·n), truncation being symmetric)
@@ -131,7 +131,7 @@ template <class F>
 // directional light) that `g` gives the samples: from `start` (shadow_ray_start()) offset to the
 // side of the geometric normal (gx, gy, gz) that faces the light; traced where `traced`.
 template <class F>
-[[gnu::always_inline]] inline GroupRay<F> shadow_ray_group(const F& sx, const F& sy, const F& sz, const F& gx,
+LUMEN_KERNEL GroupRay<F> shadow_ray_group(const F& sx, const F& sy, const F& sz, const F& gx,
                                                           const F& gy, const F& gz, const GroupLight<F>& g,
                                                           const typename F::mask_type& traced, vec3 light_position,
                                                           bool directional) {

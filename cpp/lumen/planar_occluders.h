@@ -38,7 +38,7 @@ struct Segments {
   F ox, oy, oz, ex, ey, ez, o1, e1;
 };
 template <class F>
-[[gnu::always_inline]] inline Segments<F> shadow_segments(const F& ox, const F& oy, const F& oz, const F& dx,
+LUMEN_KERNEL Segments<F> shadow_segments(const F& ox, const F& oy, const F& oz, const F& dx,
                                                          const F& dy, const F& dz, const F& tfar, vec3 centre,
                                                          float radius) {
   using simd::stdx::abs;
@@ -52,7 +52,7 @@ template <class F>
 // Whether each segment is shown to meet none of the occluder's triangles: both its ends beyond
 // the thickness, with the rounding of n·x - c in float, on one side.
 template <class F>
-[[gnu::always_inline]] inline typename F::mask_type segments_miss(const PlanarOccluder& p, const Segments<F>& s) {
+LUMEN_KERNEL typename F::mask_type segments_miss(const PlanarOccluder& p, const Segments<F>& s) {
   constexpr float kRounding = 1.0f / (1 << 21);  // (a few roundings of float, 2^-24 each, with room)
   const F s0 = p.nx * s.ox + p.ny * s.oy + p.nz * s.oz - p.c;
   const F s1 = p.nx * s.ex + p.ny * s.ey + p.nz * s.ez - p.c;

@@ -67,7 +67,7 @@ struct ShadowRayTracer::Impl {
   // Which of the rays in lanes may meet a planar occluder (and so must pass through planes_scene
   // too).
   template <class F>
-  [[gnu::always_inline]] typename F::mask_type may_meet_planes(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy,
+  LUMEN_KERNEL typename F::mask_type may_meet_planes(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy,
                                         const F& dz, const F& tfar) const {
     const Segments<F> s = shadow_segments(ox, oy, oz, dx, dy, dz, tfar, planes_centre, planes_radius);
     typename F::mask_type missed(true);

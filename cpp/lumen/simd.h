@@ -13,6 +13,15 @@
 #include <experimental/simd>
 #pragma GCC diagnostic pop
 
+// The group kernels' functions are inlined wherever the compiler optimises (their values stay
+// in registers); an unoptimised build (the sanitizers') keeps them calls, which compile in a
+// fraction of the time.
+#if defined(__OPTIMIZE__)
+#define LUMEN_KERNEL [[gnu::always_inline]] inline
+#else
+#define LUMEN_KERNEL inline
+#endif
+
 namespace lumen::simd {
 
 namespace stdx = std::experimental;
@@ -36,16 +45,16 @@ inline constexpr size_t kMaxWidth = 16;
 static_assert(kMaxWidth % kWidth == 0, "groups fit a padding of kMaxWidth");
 
 template <class F = floats>
-[[gnu::always_inline]] inline F load(const float* p) { return F(p, stdx::element_aligned); }
+LUMEN_KERNEL F load(const float* p) { return F(p, stdx::element_aligned); }
 template <class V, class T>
-[[gnu::always_inline]] inline void store(const V& v, T* p) { v.copy_to(p, stdx::element_aligned); }
+LUMEN_KERNEL void store(const V& v, T* p) { v.copy_to(p, stdx::element_aligned); }
 template <class T>
 struct same_as {  // (a parameter of this type is not deduced: a float converts to a group)
   using type = T;
 };
 // c ? a : b, lane by lane.
 template <class T, class Abi, class F = stdx::simd<T, Abi>>
-[[gnu::always_inline]] inline F select(const stdx::simd_mask<T, Abi>& c, const typename same_as<F>::type& a,
+LUMEN_KERNEL F select(const stdx::simd_mask<T, Abi>& c, const typename same_as<F>::type& a,
                                        const typename same_as<F>::type& b) {
   F r = b;
   stdx::where(c, r) = a;
@@ -53,7 +62,7 @@ template <class T, class Abi, class F = stdx::simd<T, Abi>>
 }
 // The lanes below `lanes` (a group's valid ones at the end of an array).
 template <class F = floats>
-[[gnu::always_inline]] inline typename F::mask_type first_lanes(size_t lanes) {
+LUMEN_KERNEL typename F::mask_type first_lanes(size_t lanes) {
   const F index([](auto j) { return float(size_t(j)); });
   return index < float(lanes);
 }
