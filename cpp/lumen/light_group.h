@@ -119,10 +119,12 @@ struct GroupRay {
 template <class F>
 LUMEN_KERNEL F offset_ray_coordinates(const F& p, const F& n) {
   using I = simd::int32s_for<F>;
+  using U = simd::uint32s_for<F>;  // (the sum wraps, as the scalar one's)
   const auto negative = p < 0.0f;
   // (bits ± int(256·n): int(256·-n) is -int(256·n), truncation being symmetric)
-  const I bits = simd::stdx::__proposed::simd_bit_cast<I>(p) +
-                 simd::stdx::static_simd_cast<I>(kOffsetIntScale * simd::select(negative, -n, n));
+  const U bits = simd::stdx::__proposed::simd_bit_cast<U>(p) +
+                 simd::stdx::static_simd_cast<U>(
+                     simd::stdx::static_simd_cast<I>(kOffsetIntScale * simd::select(negative, -n, n)));
   const F moved = simd::stdx::__proposed::simd_bit_cast<F>(bits);
   return simd::select(simd::select(negative, -p, p) < kOffsetOrigin, p + kOffsetFloatScale * n, moved);
 }

@@ -17,10 +17,10 @@ inline constexpr float kOffsetOrigin = 1.0f / 32.0f;         // below this, ULPs
 inline constexpr float kOffsetFloatScale = 1.0f / 65536.0f;  // the absolute step, in scene units
 inline constexpr float kOffsetIntScale = 256.0f;             // the relative step, in ULPs
 inline float offset_ray_coordinate(float p, float n) {
-  int32_t bits;
+  uint32_t bits;  // (unsigned: ±0's bits moved "below" 0 wrap, as two's complement does; unused then)
   std::memcpy(&bits, &p, 4);
   const int32_t of = int32_t(kOffsetIntScale * n);
-  bits += (p < 0.0f) ? -of : of;
+  bits += uint32_t((p < 0.0f) ? -of : of);
   float moved;
   std::memcpy(&moved, &bits, 4);
   return std::fabs(p) < kOffsetOrigin ? p + kOffsetFloatScale * n : moved;
