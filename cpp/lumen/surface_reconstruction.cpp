@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "light_group.h"
 #include "ray_offset.h"
@@ -150,14 +151,14 @@ struct ReconstructedGroup {
   typename F::mask_type kept;  // not on the back of a one-sided face
 };
 
-// The group of the face's samples sample_of[i, i + lanes) (the lanes past them repeat its first);
-// shadows: whether to find shadow_ray_start().
-template <class floats>
+// The group of the face's samples sample_of[i, i + lanes) (the lanes past them repeat its first).
+// Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
+// shadow_ray_start().
+template <class floats, VertexOrder Order, bool Shadows>
 LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecord& F,
                                                                                  const uint32_t* sample_of,
                                                                                  size_t lanes,
-                                                                                 const TileVisibility& vis,
-                                                                                 bool shadows) {
+                                                                                 const TileVisibility& vis) {
   using namespace simd;
   using doubles = doubles_for<floats>;
   using uint32s = uint32s_for<floats>;
@@ -176,10 +177,9 @@ LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecor
                s2 = stdx::static_simd_cast<floats>(w2 * inv);
   // RasterSetup::original_barycentrics(); in a clipped piece, Σ s_i (barycentrics of piece
   // vertex i in the triangle)
-  floats b0 = s0, b1 = s1, b2 = s2;
-  if (F.order == VertexOrder::swapped) {
-    b1 = s2, b2 = s1;
-  } else if (F.order == VertexOrder::piece) {
+  constexpr bool swapped = Order == VertexOrder::swapped;
+  floats b0 = s0, b1 = swapped ? s2 : s1, b2 = swapped ? s1 : s2;
+  if (Order == VertexOrder::piece) {
     b0 = s0 * F.piece[0] + s1 * F.piece[3] + s2 * F.piece[6];
     b1 = s0 * F.piece[1] + s1 * F.piece[4] + s2 * F.piece[7];
     b2 = s0 * F.piece[2] + s1 * F.piece[5] + s2 * F.piece[8];
@@ -210,7 +210,7 @@ LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecor
   const mask flip = n0 * g0 + n1 * g1 + n2 * g2 < 0.0f;
   r.n0 = select(flip, -n0, n0), r.n1 = select(flip, -n1, n1), r.n2 = select(flip, -n2, n2);
   r.g0 = g0, r.g1 = g1, r.g2 = g2;
-  if (shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
+  if (Shadows) {  // shadow_ray_start(): terminator_safe_point() with the vertex normals on the eye's side
     const floats b[3] = {b0, b1, b2};
     floats l0 = p0, l1 = p1, l2 = p2;
     for (int v = 0; v < 3; ++v) {
@@ -231,9 +231,9 @@ LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecor
 
 // The face's samples reconstructed into the batch `out` (each starting with the face's emission
 // and ambient), with keep[i] whether sample i is kept. Returns whether every sample is.
-template <class floats>
+template <class floats, VertexOrder Order, bool Shadows>
 static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, size_t count,
-                             const TileVisibility& vis, SampleBatch& out, uint32_t* keep, bool shadows) {
+                             const TileVisibility& vis, SampleBatch& out, uint32_t* keep) {
   using namespace simd;
   using int32s = int32s_for<floats>;
   using uint32s = uint32s_for<floats>;
@@ -243,10 +243,10 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
   for (size_t i = 0; i < count; i += kWidth) {
     const size_t lanes = std::min(kWidth, count - i), at = first + i;
     // (the lanes past the face's samples are written, never read)
-    const ReconstructedGroup<floats> r = reconstruct_group<floats>(F, sample_of + i, lanes, vis, shadows);
+    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, Shadows>(F, sample_of + i, lanes, vis);
     store(stdx::static_simd_cast<uint32s>(select(r.kept, 1.0f, 0.0f)), keep + at);
     all = all && stdx::all_of(r.kept || !first_lanes<floats>(lanes));
-    if (shadows) store(r.l0, &out.start_x[at]), store(r.l1, &out.start_y[at]), store(r.l2, &out.start_z[at]);
+    if (Shadows) store(r.l0, &out.start_x[at]), store(r.l1, &out.start_y[at]), store(r.l2, &out.start_z[at]);
     store(r.b0, &out.bx[at]), store(r.b1, &out.by[at]), store(r.b2, &out.bz[at]);
     store(r.p0, &out.px[at]), store(r.p1, &out.py[at]), store(r.p2, &out.pz[at]);
     store(r.v0, &out.vx[at]), store(r.v1, &out.vy[at]), store(r.v2, &out.vz[at]);
@@ -276,9 +276,9 @@ void LightsInReconstruction::reset(size_t capacity) {
 
 // The face's samples, a whole number of groups, reconstructed and lit at once by every light of
 // `lit` (in the scene's order) as light_groups() lights a batch, from the face's emission and
-// ambient: their radiance into radiance[sample] (black on the back of a one-sided face), or under
-// a shadowed light (lit.shadowed >= 0) into `lit`, seen and hidden, with their rays.
-template <class floats, BatchModel Model>
+// ambient: their radiance into radiance[sample] (black on the back of a one-sided face), or with
+// Shadowed (lit.shadowed >= 0) into `lit`, seen and hidden, with their rays.
+template <class floats, VertexOrder Order, BatchModel Model, bool Shadowed>
 static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t count, const TileVisibility& vis,
                        LightsInReconstruction& lit, rgb* radiance) {
   using namespace simd;
@@ -288,10 +288,9 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
     if (F.integer_n >= 0) return uniform_power(lobe, F.integer_n);
     return floats([&](auto j) { return lumen::power(lobe[j], F.exponent); });
   };
-  const bool shadows = lit.shadowed >= 0;
-  const size_t lights = lit.lights.size(), shadowed = shadows ? size_t(lit.shadowed) : lights;
+  const size_t lights = lit.lights.size(), shadowed = Shadowed ? size_t(lit.shadowed) : lights;
   for (size_t i = 0; i < count; i += kWidth) {
-    const ReconstructedGroup<floats> r = reconstruct_group<floats>(F, sample_of + i, kWidth, vis, shadows);
+    const ReconstructedGroup<floats> r = reconstruct_group<floats, Order, Shadowed>(F, sample_of + i, kWidth, vis);
     const GroupSurface<floats> s{r.p0, r.p1, r.p2, r.n0, r.n1, r.n2, r.v0, r.v1, r.v2,
                                  floats(F.kd[0]), floats(F.kd[1]), floats(F.kd[2]),
                                  floats(F.ks[0]), floats(F.ks[1]), floats(F.ks[2])};
@@ -305,16 +304,16 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
       const auto reflected = reflects(g);
       const floats add_r = select(reflected, g.r, 0.0f), add_g = select(reflected, g.g, 0.0f),
                    add_b = select(reflected, g.b, 0.0f);
-      if (l == shadowed) {  // (hidden, it adds 0, as the batches add it)
+      if (Shadowed && l == shadowed) {  // (hidden, it adds 0, as the batches add it)
         hidden_red = red + 0.0f, hidden_green = green + 0.0f, hidden_blue = blue + 0.0f;
         ray = shadow_ray_group(r.l0, r.l1, r.l2, r.g0, r.g1, r.g2, g, reflected && r.kept, lit.shadow_position,
                                lit.shadow_directional);
-      } else if (l > shadowed) {
+      } else if (Shadowed && l > shadowed) {
         hidden_red += add_r, hidden_green += add_g, hidden_blue += add_b;
       }
       red += add_r, green += add_g, blue += add_b;
     }
-    if (shadows) {
+    if (Shadowed) {
       const size_t at = lit.count;
       lit.count += kWidth;
       store(select(r.kept, red, 0.0f), &lit.seen_r[at]), store(select(r.kept, green, 0.0f), &lit.seen_g[at]);
@@ -483,20 +482,37 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     uint32_t* keep = sc.keep[F.model].data();
     const uint32_t* samples = sc.by_face.data() + sc.face_start[r];
     size_t n = sc.face_start[r + 1] - sc.face_start[r];
-    // With `lit`, the face's whole groups are lit as they are reconstructed; the rest of its
-    // samples join the batch (where the samples of several faces fill a group's lanes).
-    const size_t whole = lit ? n / simd::kWidth * simd::kWidth : 0;
-    if (whole > 0) {
-      using M = BatchModel;
-      if (F.model == int32_t(M::lambert)) shade_face<simd::floats, M::lambert>(F, samples, whole, vis, *lit, radiance);
-      else if (F.model == int32_t(M::phong)) shade_face<simd::floats, M::phong>(F, samples, whole, vis, *lit, radiance);
-      else shade_face<simd::floats, M::blinn_phong>(F, samples, whole, vis, *lit, radiance);
-      if (whole == n) continue;
-      samples += whole, n -= whole;
-    }
     // (a face of a few samples, as most are where triangles are a pixel or two, in groups of 4)
-    all[F.model] &= n >= simd::kWidth ? reconstruct_face<simd::floats>(F, samples, n, vis, b, keep, shadows)
-                                      : reconstruct_face<simd::floats_of<4>>(F, samples, n, vis, b, keep, shadows);
+    auto face = [&](auto order) {
+      constexpr VertexOrder o = decltype(order)::value;
+      using wide = simd::floats;
+      using narrow = simd::floats_of<4>;
+      // With `lit`, the face's whole groups are lit as they are reconstructed; the rest of its
+      // samples join the batch (where the samples of several faces fill a group's lanes).
+      const size_t whole = lit ? n / simd::kWidth * simd::kWidth : 0;
+      if (whole > 0) {
+        auto shade = [&](auto model) {
+          constexpr BatchModel M = decltype(model)::value;
+          if (lit->shadowed >= 0) shade_face<wide, o, M, true>(F, samples, whole, vis, *lit, radiance);
+          else shade_face<wide, o, M, false>(F, samples, whole, vis, *lit, radiance);
+        };
+        using M = BatchModel;
+        if (F.model == int32_t(M::lambert)) shade(std::integral_constant<M, M::lambert>());
+        else if (F.model == int32_t(M::phong)) shade(std::integral_constant<M, M::phong>());
+        else shade(std::integral_constant<M, M::blinn_phong>());
+        if (whole == n) return true;
+        samples += whole, n -= whole;
+      }
+      if (n >= simd::kWidth)
+        return shadows ? reconstruct_face<wide, o, true>(F, samples, n, vis, b, keep)
+                       : reconstruct_face<wide, o, false>(F, samples, n, vis, b, keep);
+      return shadows ? reconstruct_face<narrow, o, true>(F, samples, n, vis, b, keep)
+                     : reconstruct_face<narrow, o, false>(F, samples, n, vis, b, keep);
+    };
+    using Order = VertexOrder;
+    if (F.order == Order::same) all[F.model] &= face(std::integral_constant<Order, Order::same>());
+    else if (F.order == Order::swapped) all[F.model] &= face(std::integral_constant<Order, Order::swapped>());
+    else all[F.model] &= face(std::integral_constant<Order, Order::piece>());
   }
   // Its samples on the back of one-sided surfaces (black, unlit) move to the others.
   for (size_t m = 0; m < 3; ++m) {
