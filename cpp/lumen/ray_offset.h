@@ -12,7 +12,7 @@ namespace lumen {
 // (2019), ch. 6: move p along the geometric normal n by a fixed number of float ULPs of each
 // coordinate (so the offset scales with the position's own rounding error), and by a small
 // absolute step near the origin where ULPs vanish.
-// (light_group.h's shadow_ray_group() does the same in SIMD lanes)
+// (light_group.h's offset_ray_coordinates() does the same in SIMD lanes)
 inline constexpr float kOffsetOrigin = 1.0f / 32.0f;         // below this, ULPs are too small: go absolute
 inline constexpr float kOffsetFloatScale = 1.0f / 65536.0f;  // the absolute step, in scene units
 inline constexpr float kOffsetIntScale = 256.0f;             // the relative step, in ULPs

@@ -68,7 +68,7 @@ struct ShadowRayTracer::Impl {
   // too).
   template <class F>
   LUMEN_KERNEL typename F::mask_type may_meet_planes(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy,
-                                        const F& dz, const F& tfar) const {
+                                                     const F& dz, const F& tfar) const {
     const Segments<F> s = shadow_segments(ox, oy, oz, dx, dy, dz, tfar, planes_centre, planes_radius);
     typename F::mask_type missed(true);
     for (const PlanarOccluder& p : planes) missed = missed && segments_miss(p, s);

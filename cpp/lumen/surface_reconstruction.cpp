@@ -155,10 +155,8 @@ struct ReconstructedGroup {
 // Order: how the raster triangle's vertices map to the face's; Shadows: whether to find
 // shadow_ray_start().
 template <class floats, VertexOrder Order, bool Shadows>
-LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecord& F,
-                                                                                 const uint32_t* sample_of,
-                                                                                 size_t lanes,
-                                                                                 const TileVisibility& vis) {
+LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecord& F, const uint32_t* sample_of,
+                                                                size_t lanes, const TileVisibility& vis) {
   using namespace simd;
   using doubles = doubles_for<floats>;
   using uint32s = uint32s_for<floats>;

@@ -25,6 +25,13 @@ ShadowRay between(vec3 from, vec3 to, uint32_t group = 0) {
   return {from, glm::normalize(d), glm::length(d), group};
 }
 
+// Ray r as ray k of a batch.
+void put(ShadowRayBatch& batch, size_t k, const ShadowRay& r) {
+  *batch.ox(k) = r.origin.x, *batch.oy(k) = r.origin.y, *batch.oz(k) = r.origin.z;
+  *batch.dx(k) = r.direction.x, *batch.dy(k) = r.direction.y, *batch.dz(k) = r.direction.z;
+  *batch.tfar(k) = r.tfar;
+}
+
 }  // namespace
 
 TEST(ShadowRays, ASquareHidesWhatIsBehindItAndNothingBeside) {
@@ -97,10 +104,7 @@ TEST(ShadowRays, EveryWayOfTracingAndEitherBvhGivesTheSameAnswers) {
     std::vector<size_t> index;
     for (size_t i = 0; i < rays.size(); ++i) {
       if (rays[i].ignored_group != group) continue;
-      const size_t k = index.size();
-      *batch.ox(k) = rays[i].origin.x, *batch.oy(k) = rays[i].origin.y, *batch.oz(k) = rays[i].origin.z;
-      *batch.dx(k) = rays[i].direction.x, *batch.dy(k) = rays[i].direction.y, *batch.dz(k) = rays[i].direction.z;
-      *batch.tfar(k) = rays[i].tfar;
+      put(batch, index.size(), rays[i]);
       index.push_back(i);
     }
     medium.trace(batch, index.size());
@@ -156,11 +160,7 @@ TEST(ShadowRays, APlanarOccluderInItsOwnBvhChangesNoAnswer) {
   EXPECT_EQ(single, want);
   ShadowRayBatch batch;
   batch.reserve(rays.size());
-  for (size_t k = 0; k < rays.size(); ++k) {
-    *batch.ox(k) = rays[k].origin.x, *batch.oy(k) = rays[k].origin.y, *batch.oz(k) = rays[k].origin.z;
-    *batch.dx(k) = rays[k].direction.x, *batch.dy(k) = rays[k].direction.y, *batch.dz(k) = rays[k].direction.z;
-    *batch.tfar(k) = rays[k].tfar;
-  }
+  for (size_t k = 0; k < rays.size(); ++k) put(batch, k, rays[k]);
   culled.trace(batch, rays.size());
   size_t differ = 0, visible = 0;
   for (size_t k = 0; k < rays.size(); ++k) differ += (batch.tfar_of(k) >= 0.0f) != (want[k] == 1), visible += want[k];
