@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "parallel.h"
+#include "simd.h"
 
 namespace lumen {
 
@@ -135,6 +136,11 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   else bin([tile = tile_px_](int p) { return p / tile; });
 }
 
+// A group of kSampleLanes samples (8 doubles: one AVX-512 register, two AVX2 ones).
+using SampleDoubles = simd::stdx::simd<double, simd::stdx::simd_abi::deduce_t<double, kSampleLanes>>;
+using SampleFloats = simd::stdx::rebind_simd_t<float, SampleDoubles>;
+using SampleIds = simd::stdx::rebind_simd_t<uint32_t, SampleDoubles>;
+
 dvec3 screen_barycentrics(const RasterTriangle& t, ivec2 p) {
   const dvec3 e = edge_functions(t, p);
   return e / (e.x + e.y + e.z);
@@ -150,7 +156,6 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
   // (with kSampleLanes more: the raster loop below reads and writes whole groups of samples)
   vis.id.assign(n + kSampleLanes, kNoTriangle);
   vis.depth.assign(n + kSampleLanes, 0.0f);
-  vis.position.resize(n);
   vis.sample_x.resize(n + kSampleLanes);
   vis.sample_y.resize(n + kSampleLanes);
   std::fill_n(vis.sample_x.begin() + n, kSampleLanes, 0.0);
@@ -161,28 +166,26 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     const vec2 d = (vec2(o) - vec2(kSubpixelScale / 2)) * footprint;
     return ivec2(kSubpixelScale / 2) + ivec2(glm::round(d));
   };
-  for (int y = 0; y < h && centred; ++y)  // (the centre stays where any footprint shrinks to)
-    for (int x = 0; x < w; ++x) {
-      const size_t k = size_t(y) * w + x;
-      vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + kSubpixelScale / 2, (r.y0 + y) * kSubpixelScale + kSubpixelScale / 2);
-      vis.sample_x[k] = double(vis.position[k].x);
-      vis.sample_y[k] = double(vis.position[k].y);
-    }
+  for (int y = 0; y < h && centred; ++y) {  // (the centre stays where any footprint shrinks to)
+    const double py = double((r.y0 + y) * kSubpixelScale + kSubpixelScale / 2);
+    double *sx = vis.sample_x.data() + size_t(y) * w, *sy = vis.sample_y.data() + size_t(y) * w;
+    for (int x = 0; x < w; ++x) sx[x] = double((r.x0 + x) * kSubpixelScale + kSubpixelScale / 2), sy[x] = py;
+  }
+  if (!centred) vis.row_offsets.resize(size_t(w) * spp);
   for (int y = 0; y < h && !centred; ++y) {
-    sample_offsets_row(r.x0, r.y0 + y, w, spp, seed, vis.position.data() + size_t(y) * w * spp);
+    sample_offsets_row(r.x0, r.y0 + y, w, spp, seed, vis.row_offsets.data());
     for (int x = 0; x < w; ++x) {
       const size_t first = (size_t(y) * w + x) * spp;
       for (int s = 0; s < spp; ++s) {
-        const size_t k = first + s;
-        ivec2 o = vis.position[k];
+        ivec2 o = vis.row_offsets[size_t(x) * spp + s];
         if (!whole) o = shrunk(o);
-        vis.position[k] = ivec2((r.x0 + x) * kSubpixelScale + o.x, (r.y0 + y) * kSubpixelScale + o.y);
-        vis.sample_x[k] = double(vis.position[k].x);
-        vis.sample_y[k] = double(vis.position[k].y);
+        vis.sample_x[first + s] = double((r.x0 + x) * kSubpixelScale + o.x);
+        vis.sample_y[first + s] = double((r.y0 + y) * kSubpixelScale + o.y);
       }
     }
   }
 
+  const SampleDoubles lane([](auto j) { return double(size_t(j)); });
   setup.for_each_in_tile(tile, [&](uint32_t id, const RasterTriangle& t) {
     // Edge k, opposite vertex k, gives vertex k's (unnormalised) barycentric (rasterizer.h).
     double a[3], b[3], c[3], bias[3];
@@ -208,28 +211,30 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
       return false;
     };
     if (misses(bx0, bx1, by0, by1)) return;
+    // The inside test e_k + bias_k >= 0 as e_k >= -bias_k (exact: integers).
+    const double t0 = -bias[0], t1 = -bias[1], t2 = -bias[2];
     uint32_t* ids = vis.id.data();
     float* depths = vis.depth.data();
     const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
     for (int y = by0; y <= by1; ++y) {
       if (by1 > by0 && misses(bx0, bx1, y, y)) continue;
-      // The samples of pixels bx0..bx1 of row y are contiguous: branch-free, in whole groups of
-      // kSampleLanes (one SIMD instruction each; a row of a small triangle is shorter than a
-      // group), those past the row's end left as they are.
+      // The samples of pixels bx0..bx1 of row y are contiguous: in whole groups of kSampleLanes
+      // (a row of a small triangle is shorter than a group), those past the row's end left as
+      // they are.
       const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
       for (size_t g = k0; g < k1; g += kSampleLanes) {
-#pragma GCC ivdep
-        for (size_t j = 0; j < kSampleLanes; ++j) {
-          const size_t k = g + j;
-          const double e0 = a[0] * sx[k] + b[0] * sy[k] + c[0];
-          const double e1 = a[1] * sx[k] + b[1] * sy[k] + c[1];
-          const double e2 = a[2] * sx[k] + b[2] * sy[k] + c[2];
-          const bool inside = (e0 + bias[0] >= 0.0) & (e1 + bias[1] >= 0.0) & (e2 + bias[2] >= 0.0) & (k < k1);
-          const float depth = float((e0 * iw0 + e1 * iw1 + e2 * iw2) * inv_area);
-          const bool nearer = inside & (depth > depths[k]);
-          depths[k] = nearer ? depth : depths[k];
-          ids[k] = nearer ? id : ids[k];
-        }
+        const SampleDoubles xs(sx + g, simd::stdx::element_aligned), ys(sy + g, simd::stdx::element_aligned);
+        const SampleDoubles e0 = a[0] * xs + b[0] * ys + c[0];
+        const SampleDoubles e1 = a[1] * xs + b[1] * ys + c[1];
+        const SampleDoubles e2 = a[2] * xs + b[2] * ys + c[2];
+        const auto inside = (e0 >= t0) && (e1 >= t1) && (e2 >= t2) && (lane < double(k1 - g));
+        const SampleFloats depth = simd::stdx::static_simd_cast<SampleFloats>((e0 * iw0 + e1 * iw1 + e2 * iw2) * inv_area);
+        SampleFloats nearest(depths + g, simd::stdx::element_aligned);
+        SampleIds nearest_id(ids + g, simd::stdx::element_aligned);
+        const auto nearer = simd::stdx::__proposed::static_simd_cast<SampleFloats>(inside) && (depth > nearest);
+        simd::stdx::where(nearer, nearest) = depth;
+        simd::stdx::where(simd::stdx::__proposed::static_simd_cast<SampleIds>(nearer), nearest_id) = id;
+        simd::store(nearest, depths + g), simd::store(nearest_id, ids + g);
       }
     }
   });

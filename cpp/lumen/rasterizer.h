@@ -122,10 +122,13 @@ class RasterSetup {
 struct TileVisibility {
   TileRange range;
   int spp;
-  std::vector<uint32_t> id;     // [(y * width + x) * spp + s], then kSampleLanes of padding
-  std::vector<float> depth;     // 1/w (and the padding)
-  std::vector<ivec2> position;  // fixed-point screen position of each sample
-  std::vector<double> sample_x, sample_y;  // the same, as doubles (the SIMD edge functions; and the padding)
+  std::vector<uint32_t> id;  // [(y * width + x) * spp + s], then kSampleLanes of padding
+  std::vector<float> depth;  // 1/w (and the padding)
+  // Each sample's fixed-point screen position, as doubles (exact: integers below 2^31; the
+  // SIMD edge functions read them), and the padding.
+  std::vector<double> sample_x, sample_y;
+  std::vector<ivec2> row_offsets;  // (a row's sample offsets in their pixels, while they are set)
+  ivec2 position(size_t k) const { return ivec2(int(sample_x[k]), int(sample_y[k])); }
   int width() const { return range.x1 - range.x0; }
   size_t samples() const { return size_t(width()) * size_t(range.y1 - range.y0) * size_t(spp); }
 };

@@ -336,10 +336,15 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   for (size_t t = 0; t < frame_tiles; ++t)
     if (!part || part->in_probe(t) != part->rest) tile_list.push_back(t);
   const size_t tiles = tile_list.size(), done_before = part && part->rest ? frame_tiles - tiles : 0;
-  std::atomic<size_t> done{0}, rays{0};
+  std::atomic<size_t> done{0};
   std::atomic<bool> stop{false};
-  std::atomic<int64_t> raster_ns{0}, shade_ns{0};
   const int workers = int(std::min(size_t(threads), std::max<size_t>(tiles, 1)));  // (none idle on small frames)
+  // Each worker's sums, on a cache line of its own (shared counters cost the tiles 1%).
+  struct alignas(64) WorkerSums {
+    int64_t raster_ns = 0, shade_ns = 0;
+    size_t rays = 0;
+  };
+  std::vector<WorkerSums> sums(static_cast<size_t>(workers));
   if (cache->visibility.size() < size_t(workers)) cache->visibility.resize(size_t(workers));
   if (recorded) recorded->assign(size_t(workers), {});
   while (cache->scratch.size() < size_t(workers)) cache->scratch.push_back(std::make_unique<ShadingScratch>());
@@ -389,11 +394,12 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       auto a = Clock::now();
       rasterize_tile(raster, t, rs.spp, rs.seed, vis, rs.sample_footprint);
       auto b = Clock::now();
-      rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
+      WorkerSums& sum = sums[size_t(index)];
+      sum.rays += shade_tile(shading, vis, scratch, image.pixels.data(), rs.width);
       if (part) part->tile_sums[t] = second_differences(image.pixels.data(), rs.width, raster.tile(t));
       auto c = Clock::now();
-      raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
-      shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
+      sum.raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+      sum.shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
       ++done;
       poll();
     });
@@ -401,7 +407,9 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   }
   shading.poll = nullptr;
   if (cancelled) throw RenderCancelled();
-  int64_t shadow_ns = 0;
+  int64_t shadow_ns = 0, raster_ns = 0, shade_ns = 0;
+  size_t rays = 0;
+  for (const WorkerSums& sum : sums) raster_ns += sum.raster_ns, shade_ns += sum.shade_ns, rays += sum.rays;
   std::vector<double> pilot_sums, pilot_variances, pilot_counts;  // the pilot pass's, per light
   const bool measuring = pilot_pass && pilot_pass->measuring;
   if (measuring) {

@@ -265,7 +265,7 @@ static void adaptive_area_light(const FrameShading& f, const TileVisibility& vis
   auto start = [&](const SurfaceSample& s, uint32_t owner) {
     const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
     if (mode == ShadingMode::gouraud) return light_sample(s, owner);  // the vertices' lighting, as fixed
-    const ivec2 pos = vis.position[s.sample];
+    const ivec2 pos = vis.position(s.sample);
     const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
     PilotSample p{s, owner, mode};
     const uint32_t index = uint32_t(sc.pilots.size());
@@ -448,7 +448,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     auto light_sample = [&](const SurfaceSample& s, uint32_t owner) {
       if (f.poll) (*f.poll)();
       const ShadingMode mode = f.object_shading[f.geometry->triangle_object[s.triangle]];
-      const ivec2 pos = vis.position[s.sample];
+      const ivec2 pos = vis.position(s.sample);
       const uint32_t pattern = pattern_hash(pos.x, pos.y, int(l), f.scene->render.seed);
       if (mode == ShadingMode::gouraud) {
         // The vertices' lighting, scaled by the fraction of the light seen from this sample:
@@ -546,23 +546,28 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   // Radiance beyond the float range (every number of a scene may reach 1e30: their products
   // overflow) saturates at the largest float, before the fog (whose 0 · inf was a NaN) and the
   // average: the image's pixels stay finite.
+  // (one sample a pixel and no fog: as the resolve copies them)
   constexpr float kLargest = std::numeric_limits<float>::max();
-  for (size_t i = 0; i < max_samples; ++i) sc.radiance[i] = glm::min(sc.radiance[i], rgb(kLargest));
+  const bool fog = scene.fog.mode != Fog::Mode::none;
+  if (spp > 1 || fog)
+    for (size_t i = 0; i < max_samples; ++i) sc.radiance[i] = glm::min(sc.radiance[i], rgb(kLargest));
 
-  if (scene.fog.mode != Fog::Mode::none) {
+  if (fog) {
     auto fog = [&](uint32_t sample, vec3 p) { sc.radiance[sample] = scene.fog.apply(sc.radiance[sample], glm::length(p)); };
     for (size_t si = 0; si < count; ++si) fog(sc.surfaces[si].sample, sc.surfaces[si].p);
     for (const SampleBatch& b : sc.batches)
       for (size_t i = 0; i < b.size(); ++i) fog(b.sample[i], vec3(b.px[i], b.py[i], b.pz[i]));
   }
 
-  // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row; a
-  // sum of saturated samples may overflow again: the mean saturates too).
+  // Resolve: the box filter, the mean of the pixel's samples (one sample: a copy, row by row,
+  // saturated; a sum of saturated samples may overflow again: the mean saturates too).
   static_assert(sizeof(rgb) == 3 * sizeof(float), "rgb is three packed floats");
   if (spp == 1) {
-    for (int y = 0; y < h; ++y)
-      std::copy_n(&sc.radiance[size_t(y) * w].x, size_t(w) * 3,
-                  image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3);
+    for (int y = 0; y < h; ++y) {
+      const float* from = &sc.radiance[size_t(y) * w].x;
+      float* to = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3;
+      for (size_t k = 0; k < size_t(w) * 3; ++k) to[k] = std::min(from[k], kLargest);
+    }
     return rays_traced;
   }
   const float inv_spp = 1.0f / float(spp);

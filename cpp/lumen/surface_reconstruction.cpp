@@ -101,7 +101,7 @@ static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
 static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32_t s, const FaceData& face,
                         SurfaceSample& out) {
   const ViewGeometry& g = *f.geometry;
-  const vec3 b = surface_barycentrics(f, face.id, vis.position[s]);
+  const vec3 b = surface_barycentrics(f, face.id, vis.position(s));
   out.sample = s;
   out.triangle = face.triangle;
   out.material = face.material;
@@ -124,7 +124,7 @@ static void reconstruct(const FrameShading& f, const TileVisibility& vis, uint32
     // UVs one pixel right and one down, on the same plane: the sample's footprint in UV, for
     // the mip level; with spp samples a sample covers 1/spp of the pixel.
     auto uv_at = [&](vec3 bb) { return bb.x * g.uv[t.x] + bb.y * g.uv[t.y] + bb.z * g.uv[t.z]; };
-    const ivec2 pos = vis.position[s];
+    const ivec2 pos = vis.position(s);
     vec2 uv = uv_at(b);
     vec2 dx = uv_at(surface_barycentrics(f, face.id, pos + ivec2(kSubpixelScale, 0))) - uv;
     vec2 dy = uv_at(surface_barycentrics(f, face.id, pos + ivec2(0, kSubpixelScale))) - uv;
@@ -350,6 +350,14 @@ static bool extend_run(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0
   return true;
 }
 
+// Whether no triangle covers the n samples ids[0, n) (N as in extend_run).
+template <uint32_t N = 0>
+static bool uncovered(const uint32_t* ids, uint32_t n) {
+  bool none = true;
+  for (uint32_t j = 0; j < (N ? N : n); ++j) none &= ids[j] == kNoTriangle;
+  return none;
+}
+
 // The tile's visible samples in 4x4-pixel blocks (so that the shadow rays of neighbouring
 // samples stay together), into sc.visible, as runs of samples on one triangle (sc.run_id,
 // sc.run_begin); returns the number of runs. A block's row of 4·spp samples at once where all
@@ -374,6 +382,7 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
           visible_count += len;
           continue;
         }
+        if (len == 4 && uncovered<4>(ids + k0, len)) continue;  // (the background)
         for (uint32_t k = k0; k < k0 + len; ++k) {
           const uint32_t id = ids[k];
           const bool seen = id != kNoTriangle, starts = seen & (id != last);

@@ -78,7 +78,7 @@ Frame rasterize_all(const ViewGeometry& g, int W, int H, int spp = 1, uint64_t s
           ++written[o];
           f.tri[o] = vis.id[k] == kNoTriangle ? kNoTriangle : setup.triangle(vis.id[k]).triangle;
           f.depth[o] = vis.depth[k];
-          f.pos[o] = vis.position[k];
+          f.pos[o] = vis.position(k);
         }
   }
   for (size_t i = 0; i < written.size(); ++i)
@@ -229,7 +229,7 @@ TEST(Rasterizer, AFootprintGathersTheSamplesAboutThePixelCentre) {
           const ivec2 o = sample_offset(x, y, s, spp, 7) - ivec2(kSubpixelScale / 2);
           const ivec2 expected = ivec2(kSubpixelScale / 2) + ivec2(glm::round(vec2(o) * footprint));
           const size_t k = (size_t(y - r.y0) * vis.width() + (x - r.x0)) * spp + s;
-          ASSERT_EQ(vis.position[k], ivec2(x, y) * kSubpixelScale + expected);
+          ASSERT_EQ(vis.position(k), ivec2(x, y) * kSubpixelScale + expected);
           ASSERT_LE(std::abs(expected.x - kSubpixelScale / 2), kSubpixelScale / 4);
           ASSERT_LE(std::abs(expected.y - kSubpixelScale / 2), kSubpixelScale / 8);
         }
@@ -756,7 +756,8 @@ TEST(Rasterizer, DeterministicAcrossThreadCounts) {
     rasterize_tile(s3, t, spp, 77, v3);
     ASSERT_EQ(v1.id, v3.id) << "tile " << t;
     ASSERT_EQ(std::memcmp(v1.depth.data(), v3.depth.data(), v1.depth.size() * sizeof(float)), 0);
-    ASSERT_EQ(v1.position, v3.position);
+    ASSERT_EQ(v1.sample_x, v3.sample_x);
+    ASSERT_EQ(v1.sample_y, v3.sample_y);
   }
   // Submission order is kept within each bin.
   for (size_t t = 0; t < s1.tile_count(); ++t) {
