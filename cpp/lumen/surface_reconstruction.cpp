@@ -337,11 +337,11 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
   }
 }
 
-// If the n samples ids[0, n) are all on triangle `id`, writes their indices k0, k0 + 1, ... to
-// `out` and returns true. N: n when known at compile time (a block's row of 4 pixels at 1 spp),
-// so that the comparisons and the writes are one SIMD instruction each.
+// If the n samples ids[0, n) all have the id `id`, writes their indices k0, k0 + 1, ... to `out`
+// and returns true. N: n when known at compile time (a block's row of 4 pixels at 1 spp), so that
+// the comparisons and the writes are one SIMD instruction each.
 template <uint32_t N = 0>
-static bool extend_run(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0, uint32_t* out) {
+static bool on_one_triangle(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0, uint32_t* out) {
   const uint32_t len = N ? N : n;
   bool same = true;
   for (uint32_t j = 0; j < len; ++j) same &= ids[j] == id;
@@ -350,18 +350,10 @@ static bool extend_run(const uint32_t* ids, uint32_t n, uint32_t id, uint32_t k0
   return true;
 }
 
-// Whether no triangle covers the n samples ids[0, n) (N as in extend_run).
-template <uint32_t N = 0>
-static bool uncovered(const uint32_t* ids, uint32_t n) {
-  bool none = true;
-  for (uint32_t j = 0; j < (N ? N : n); ++j) none &= ids[j] == kNoTriangle;
-  return none;
-}
-
 // The tile's visible samples in 4x4-pixel blocks (so that the shadow rays of neighbouring
 // samples stay together), into sc.visible, as runs of samples on one triangle (sc.run_id,
 // sc.run_begin); returns the number of runs. A block's row of 4·spp samples at once where all
-// are on the triangle of the run before (most rows on triangles larger than a pixel), else sample
+// are on one triangle or none (most rows on triangles larger than a pixel), else sample
 // by sample without a branch (on triangles of a pixel or two, where a branch would be
 // mispredicted at every other sample). A run goes on across samples that no triangle covers.
 static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) {
@@ -377,12 +369,16 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
       for (int y = by; y < std::min(h, by + 4); ++y) {
         const uint32_t k0 = uint32_t((size_t(y) * w + bx) * spp);
         const uint32_t len = uint32_t((std::min(w, bx + 4) - bx) * spp);
-        if (last != kNoTriangle && (len == 4 ? extend_run<4>(ids + k0, len, last, k0, visible + visible_count)
-                                              : extend_run(ids + k0, len, last, k0, visible + visible_count))) {
+        const uint32_t first = ids[k0];
+        if (len == 4 ? on_one_triangle<4>(ids + k0, len, first, k0, visible + visible_count)
+                     : on_one_triangle(ids + k0, len, first, k0, visible + visible_count)) {
+          if (first == kNoTriangle) continue;  // (the background)
+          run_id[run_count] = first, run_begin[run_count] = visible_count;  // kept if it starts a run
+          run_count += first != last;
+          last = first;
           visible_count += len;
           continue;
         }
-        if (len == 4 && uncovered<4>(ids + k0, len)) continue;  // (the background)
         for (uint32_t k = k0; k < k0 + len; ++k) {
           const uint32_t id = ids[k];
           const bool seen = id != kNoTriangle, starts = seen & (id != last);
