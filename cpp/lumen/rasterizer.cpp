@@ -206,9 +206,10 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     auto misses = [&](int x0, int x1, int y0, int y1) {
       const double xl = double((r.x0 + x0) * kSubpixelScale), xh = double((r.x0 + x1 + 1) * kSubpixelScale - 1);
       const double yl = double((r.y0 + y0) * kSubpixelScale), yh = double((r.y0 + y1 + 1) * kSubpixelScale - 1);
+      bool miss = false;  // (without a branch: on small triangles each would go either way)
       for (int k = 0; k < 3; ++k)
-        if (a[k] * (a[k] > 0.0 ? xh : xl) + b[k] * (b[k] > 0.0 ? yh : yl) + c[k] + bias[k] < 0.0) return true;
-      return false;
+        miss |= a[k] * (a[k] > 0.0 ? xh : xl) + b[k] * (b[k] > 0.0 ? yh : yl) + c[k] + bias[k] < 0.0;
+      return miss;
     };
     if (misses(bx0, bx1, by0, by1)) return;
     // The inside test e_k + bias_k >= 0 as e_k >= -bias_k (exact: integers).
