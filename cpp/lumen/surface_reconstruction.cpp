@@ -506,7 +506,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
         if (whole == n) return true;
         samples += whole, n -= whole;
       }
-      if (n >= simd::kWidth)
+      if (n > 4)  // (one wide group, partly filled, costs less than two narrow ones)
         return shadows ? reconstruct_face<wide, o, true>(F, samples, n, vis, b, keep)
                        : reconstruct_face<wide, o, false>(F, samples, n, vis, b, keep);
       return shadows ? reconstruct_face<narrow, o, true>(F, samples, n, vis, b, keep)
