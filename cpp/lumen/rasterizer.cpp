@@ -136,8 +136,10 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chu
   else bin([tile = tile_px_](int p) { return p / tile; });
 }
 
-// A group of kSampleLanes samples (8 doubles: one AVX-512 register, two AVX2 ones).
-using SampleDoubles = simd::stdx::simd<double, simd::stdx::simd_abi::deduce_t<double, kSampleLanes>>;
+// Samples in the machine's doubles (8: one AVX-512 register, a group of kSampleLanes; 4 with
+// AVX2, where a fixed group of 8 took small triangles' rasterisation 7% longer).
+using SampleDoubles = simd::stdx::native_simd<double>;
+static_assert(kSampleLanes % SampleDoubles::size() == 0, "a group of samples is whole registers");
 using SampleFloats = simd::stdx::rebind_simd_t<float, SampleDoubles>;
 using SampleIds = simd::stdx::rebind_simd_t<uint32_t, SampleDoubles>;
 
@@ -219,11 +221,10 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
     for (int y = by0; y <= by1; ++y) {
       if (by1 > by0 && misses(bx0, bx1, y, y)) continue;
-      // The samples of pixels bx0..bx1 of row y are contiguous: in whole groups of kSampleLanes
-      // (a row of a small triangle is shorter than a group), those past the row's end left as
-      // they are.
+      // The samples of pixels bx0..bx1 of row y are contiguous: in whole registers (a row of a
+      // small triangle is shorter than one), those past the row's end left as they are.
       const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
-      for (size_t g = k0; g < k1; g += kSampleLanes) {
+      for (size_t g = k0; g < k1; g += SampleDoubles::size()) {
         const SampleDoubles xs(sx + g, simd::stdx::element_aligned), ys(sy + g, simd::stdx::element_aligned);
         const SampleDoubles e0 = a[0] * xs + b[0] * ys + c[0];
         const SampleDoubles e1 = a[1] * xs + b[1] * ys + c[1];

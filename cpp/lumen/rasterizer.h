@@ -32,7 +32,7 @@ inline int frame_tile_px(int spp) {
   while (t > 4 && t * t * spp > kTileSamples) t /= 2;
   return t;
 }
-inline constexpr size_t kSampleLanes = 8;  // samples the raster loop takes at once (8 doubles: 2 AVX2 registers)
+inline constexpr size_t kSampleLanes = 8;  // the most samples the raster loop takes at once (8 doubles: an AVX-512 register)
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
 inline constexpr uint32_t kSwappedVertices = 0xfffffffeu;  // RasterTriangle::clipped, below
 

@@ -579,8 +579,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     for (size_t i = 0; i < b.size(); ++i) sc.radiance[b.sample[i]] = rgb(b.rad_r[i], b.rad_g[i], b.rad_b[i]);
   // Radiance beyond the float range (every number of a scene may reach 1e30: their products
   // overflow) saturates at the largest float, before the fog (whose 0 · inf was a NaN) and the
-  // average: the image's pixels stay finite.
-  // (one sample a pixel and no fog: as the resolve copies them)
+  // average (at one sample a pixel without fog, as the resolve writes it): the image's pixels
+  // stay finite.
   constexpr float kLargest = std::numeric_limits<float>::max();
   const bool fog = scene.fog.mode != Fog::Mode::none;
   if (spp > 1 || fog)
