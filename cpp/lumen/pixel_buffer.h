@@ -1,10 +1,17 @@
-// An image's floats, which the renderer allocates without filling them first.
+// An image's floats, which the renderer allocates without filling them first, and the rows it
+// writes into them.
 #pragma once
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <new>
 #include <utility>
 #include <vector>
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
 
 namespace lumen {
 
@@ -33,5 +40,36 @@ struct UninitialisedAllocator : std::allocator<T> {
   }
 };
 using PixelBuffer = std::vector<float, UninitialisedAllocator<float>>;
+
+// Whether the pixels [x0, x1) of every row of an RGB image `image_width` wide are whole cache
+// lines of it: then a row written whole can bypass the caches, not read first.
+inline bool streams_rows(const float* image, int image_width, int x0, int x1) {
+#if defined(__SSE__)
+  const auto lines = [](size_t pixels) { return pixels * 3 * sizeof(float) % kPixelAlignment == 0; };
+  return reinterpret_cast<uintptr_t>(image) % kPixelAlignment == 0 && lines(size_t(image_width)) &&
+         lines(size_t(x0)) && lines(size_t(x1 - x0));
+#else
+  (void)image, (void)image_width, (void)x0, (void)x1;
+  return false;
+#endif
+}
+
+// n floats of a row into the image, saturated at the largest float (a NaN stays one); `streamed`
+// (where streams_rows()) in non-temporal stores, which end_streamed_rows() completes.
+inline void write_row(const float* from, float* to, size_t n, bool streamed) {
+  constexpr float kLargest = std::numeric_limits<float>::max();
+#if defined(__SSE__)
+  if (streamed) {  // (minps(a, b) is a < b ? a : b: std::min(b, a))
+    for (size_t k = 0; k < n; k += 4) _mm_stream_ps(to + k, _mm_min_ps(_mm_set1_ps(kLargest), _mm_loadu_ps(from + k)));
+    return;
+  }
+#endif
+  for (size_t k = 0; k < n; ++k) to[k] = std::min(from[k], kLargest);
+}
+inline void end_streamed_rows() {
+#if defined(__SSE__)
+  _mm_sfence();  // (the streamed rows reach memory before the frame is done)
+#endif
+}
 
 }  // namespace lumen

@@ -6,9 +6,6 @@
 #include <cstring>
 #include <iterator>
 #include <limits>
-#if defined(__SSE__)
-#include <immintrin.h>
-#endif
 
 #include "batched_lighting.h"
 #include "parallel.h"
@@ -363,32 +360,6 @@ static bool lights_in_reconstruction(const FrameShading& f, LightsInReconstructi
   return true;
 }
 
-// Whether a tile's rows of pixels are whole cache lines of the image (its rows at 1 spp, written
-// whole: they can bypass the caches, not read first).
-static bool streams_rows(const float* image, int image_width, const TileRange& r) {
-#if defined(__SSE__)
-  const auto line = [](size_t bytes) { return bytes % kPixelAlignment == 0; };
-  return reinterpret_cast<uintptr_t>(image) % kPixelAlignment == 0 && line(size_t(image_width) * 3 * sizeof(float)) &&
-         line(size_t(r.x0) * 3 * sizeof(float)) && line(size_t(r.x1 - r.x0) * 3 * sizeof(float));
-#else
-  (void)image, (void)image_width, (void)r;
-  return false;
-#endif
-}
-
-// n floats of a row of samples into the image, saturated at the largest float (NaN kept), with
-// `streamed` in non-temporal stores (streams_rows()).
-static void write_row(const float* from, float* to, size_t n, bool streamed) {
-  constexpr float kLargest = std::numeric_limits<float>::max();
-#if defined(__SSE__)
-  if (streamed) {  // (minps(a, b) is a < b ? a : b, as std::min(b, a))
-    for (size_t k = 0; k < n; k += 4) _mm_stream_ps(to + k, _mm_min_ps(_mm_set1_ps(kLargest), _mm_loadu_ps(from + k)));
-    return;
-  }
-#endif
-  for (size_t k = 0; k < n; ++k) to[k] = std::min(from[k], kLargest);
-}
-
 size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScratch& sc,
                   float* image, int image_width) {
   const Scene& scene = *f.scene;
@@ -400,7 +371,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
   // The tile's pixels, written last, are fetched for writing meanwhile (a frame's image is
   // larger than the caches: at 1024², waiting for them took 5% of the shading), unless they are
   // streamed.
-  const bool streamed = spp == 1 && streams_rows(image, image_width, vis.range);
+  const bool streamed = spp == 1 && streams_rows(image, image_width, vis.range.x0, vis.range.x1);
   for (int y = 0; y < h && !streamed; ++y) {
     const float* row = image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3;
     for (size_t i = 0; i < size_t(w) * 3; i += 64 / sizeof(float)) __builtin_prefetch(row + i, 1);
@@ -600,9 +571,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     for (int y = 0; y < h; ++y)
       write_row(&sc.radiance[size_t(y) * w].x, image + (size_t(vis.range.y0 + y) * image_width + size_t(vis.range.x0)) * 3,
                 size_t(w) * 3, streamed);
-#if defined(__SSE__)
-    if (streamed) _mm_sfence();  // (the streamed rows reach memory before the frame is done)
-#endif
+    if (streamed) end_streamed_rows();
     return rays_traced;
   }
   const float inv_spp = 1.0f / float(spp);
