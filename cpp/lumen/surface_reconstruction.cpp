@@ -74,10 +74,9 @@ static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
 }
 
 // The face's record for the SIMD path.
-static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
+static void face_record(const FrameShading& f, const FaceData& face, FaceRecord& r) {
   const Material& m = f.scene->materials[face.material];
   const RasterTriangle& rt = f.raster->triangle(face.id);
-  FaceRecord r;
   edge_coefficients(rt, r.a, r.b, r.c);
   const vec3 p[3] = {face.p0, face.p1, face.p2}, n[3] = {face.n0, face.n1, face.n2};
   for (int k = 0; k < 3; ++k) {
@@ -94,7 +93,6 @@ static FaceRecord face_record(const FrameShading& f, const FaceData& face) {
   r.two_sided = face.two_sided;
   r.triangle = face.triangle;
   r.material = face.material;
-  return r;
 }
 
 // The surface at visible sample s of `face` (loaded for vis.id[s]), one sample at a time.
@@ -439,7 +437,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
       r = Recent{id, -1};
       if (face.batched && !face.textured && face.has_normal) {
         r.record = int32_t(sc.faces.size());
-        sc.faces.push_back(face_record(f, face));
+        face_record(f, face, sc.faces.emplace_back());  // (in place: a record is 272 bytes)
       }
     }
     if (r.record >= 0) {
