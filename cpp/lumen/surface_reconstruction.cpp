@@ -73,7 +73,7 @@ static void load_face(const FrameShading& f, uint32_t id, FaceData& face) {
   face.textured = f.scene->materials[face.material].textured() && g.object_has_uvs[face.object];
 }
 
-// The face's record for the SIMD path.
+// Fills r, the face's record for the SIMD path.
 static void face_record(const FrameShading& f, const FaceData& face, FaceRecord& r) {
   const Material& m = f.scene->materials[face.material];
   const RasterTriangle& rt = f.raster->triangle(face.id);
