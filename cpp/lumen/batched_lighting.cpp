@@ -121,7 +121,7 @@ static_assert(SampleBatch::kLanes % kWidth == 0, "a batch pads its arrays to who
 
 // lobe^n (power.h): squaring in double, every sample through the bits of its n.
 LUMEN_KERNEL static floats lobe_power(const SampleBatch& b, size_t i, const SampleBatch::Exponents& e,
-                                                      const floats& lobe) {
+                                      const floats& lobe) {
   if (!e.integer) {  // some n is not an integer: std::pow, sample by sample
     alignas(64) float out[kWidth];
     store(lobe, out);

@@ -52,8 +52,7 @@ LUMEN_KERNEL F uniform_power(const F& lobe, int32_t m) {
 // Material::brdf and shading.cpp's reflected() form it; power(lobe) raises the specular lobe to
 // the samples' exponents.
 template <BatchModel Model, bool Point, class F, class Power>
-LUMEN_KERNEL GroupLight<F> light_group(const GroupSurface<F>& s, const FlatLight& light,
-                                                       Power&& power) {
+LUMEN_KERNEL GroupLight<F> light_group(const GroupSurface<F>& s, const FlatLight& light, Power&& power) {
   using simd::select;
   GroupLight<F> out;
   F Er, Eg, Eb;
@@ -133,10 +132,9 @@ LUMEN_KERNEL F offset_ray_coordinates(const F& p, const F& n) {
 // directional light) that `g` gives the samples: from `start` (shadow_ray_start()) offset to the
 // side of the geometric normal (gx, gy, gz) that faces the light; traced where `traced`.
 template <class F>
-LUMEN_KERNEL GroupRay<F> shadow_ray_group(const F& sx, const F& sy, const F& sz, const F& gx,
-                                                          const F& gy, const F& gz, const GroupLight<F>& g,
-                                                          const typename F::mask_type& traced, vec3 light_position,
-                                                          bool directional) {
+LUMEN_KERNEL GroupRay<F> shadow_ray_group(const F& sx, const F& sy, const F& sz, const F& gx, const F& gy,
+                                          const F& gz, const GroupLight<F>& g, const typename F::mask_type& traced,
+                                          vec3 light_position, bool directional) {
   using simd::select;
   const auto toward = gx * g.Lx + gy * g.Ly + gz * g.Lz >= 0.0f;  // the side facing the light
   GroupRay<F> r;

@@ -38,9 +38,8 @@ struct Segments {
   F ox, oy, oz, ex, ey, ez, o1, e1;
 };
 template <class F>
-LUMEN_KERNEL Segments<F> shadow_segments(const F& ox, const F& oy, const F& oz, const F& dx,
-                                                         const F& dy, const F& dz, const F& tfar, vec3 centre,
-                                                         float radius) {
+LUMEN_KERNEL Segments<F> shadow_segments(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy,
+                                         const F& dz, const F& tfar, vec3 centre, float radius) {
   using simd::stdx::abs;
   const F reach = (abs(ox - centre.x) + abs(oy - centre.y) + abs(oz - centre.z) + radius) * 1.00001f;  // (|q|₁ ≥ |q|)
   const F t = simd::select(tfar < reach, tfar, reach);

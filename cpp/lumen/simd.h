@@ -55,7 +55,7 @@ struct same_as {  // (a parameter of this type is not deduced: a float converts 
 // c ? a : b, lane by lane.
 template <class T, class Abi, class F = stdx::simd<T, Abi>>
 LUMEN_KERNEL F select(const stdx::simd_mask<T, Abi>& c, const typename same_as<F>::type& a,
-                                       const typename same_as<F>::type& b) {
+                      const typename same_as<F>::type& b) {
   F r = b;
   stdx::where(c, r) = a;
   return r;

@@ -154,7 +154,7 @@ struct ReconstructedGroup {
 // shadow_ray_start().
 template <class floats, VertexOrder Order, bool Shadows>
 LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecord& F, const uint32_t* sample_of,
-                                                                size_t lanes, const TileVisibility& vis) {
+                                                                 size_t lanes, const TileVisibility& vis) {
   using namespace simd;
   using doubles = doubles_for<floats>;
   using uint32s = uint32s_for<floats>;
