@@ -62,6 +62,7 @@ add_library(lumen_core STATIC
   cpp/lumen/clipping.cpp
   cpp/lumen/error_budget.cpp
   cpp/lumen/gltf_loader.cpp
+  cpp/lumen/hull_faces.cpp
   cpp/lumen/image_io.cpp
   cpp/lumen/json_reader.cpp
   cpp/lumen/light_loader.cpp
@@ -73,6 +74,7 @@ add_library(lumen_core STATIC
   cpp/lumen/parallel.cpp
   cpp/lumen/planar_occluders.cpp
   cpp/lumen/obj_loader.cpp
+  cpp/lumen/own_ball.cpp
   cpp/lumen/primitives.cpp
   cpp/lumen/rasterizer.cpp
   cpp/lumen/renderer.cpp

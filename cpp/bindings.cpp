@@ -146,6 +146,8 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["bvh_refined"] = s.bvh_refined;
   d["bvh_quality"] = s.bvh_quality.empty() ? py::none() : py::object(py::str(s.bvh_quality));
   d["planar_occluders"] = s.planar_occluders;
+  d["own_balls"] = s.own_balls;
+  d["rays_past_own_ball"] = s.rays_past_own_ball;
   d["geometry_built"] = s.geometry_built;
   d["setup_built"] = s.setup_built;
   d["ms_tiles"] = s.ms_tiles;

@@ -29,9 +29,9 @@ bool batchable(const ViewLight& light) {
 
 // The float arrays that describe the samples (what push() fills), and those light_batch() and
 // the caller fill per light.
-std::array<std::vector<float>*, 25> SampleBatch::surface_floats() {
+std::array<std::vector<float>*, 27> SampleBatch::surface_floats() {
   return {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-          &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z};
+          &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &ball_height, &ball_rise};
 }
 
 const SampleBatch::Exponents& SampleBatch::exponents() {
@@ -54,7 +54,7 @@ void SampleBatch::reset(size_t capacity) {
   exponents_.reset();
   capacity = (capacity + kLanes - 1) / kLanes * kLanes + kLanes;  // (a group may start at any sample)
   if (sample.size() >= capacity) return;
-  for (auto* v : {&sample, &triangle, &material}) v->resize(capacity);
+  for (auto* v : {&sample, &triangle, &material, &own_ball}) v->resize(capacity);
   integer_n.resize(capacity);
   for (auto* v : surface_floats()) v->resize(capacity);
   for (auto* v : {&Lx, &Ly, &Lz, &distance, &out_r, &out_g, &out_b, &rad_r, &rad_g, &rad_b})
@@ -82,6 +82,7 @@ void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start, rgb r
   n[i] = exponent;
   integer_n[i] = integer_exponent(exponent);
   start_x[i] = start.x, start_y[i] = start.y, start_z[i] = start.z;
+  own_ball[i] = kNoOwnBall, ball_height[i] = ball_rise[i] = 0.0f;
 }
 
 void SampleBatch::keep_only(const uint32_t* keep) {
@@ -89,7 +90,7 @@ void SampleBatch::keep_only(const uint32_t* keep) {
   size_t out = 0;
   for (size_t i = 0; i < count_; ++i) {
     if (!keep[i]) continue;
-    for (auto* v : {&sample, &triangle, &material}) (*v)[out] = (*v)[i];
+    for (auto* v : {&sample, &triangle, &material, &own_ball}) (*v)[out] = (*v)[i];
     for (auto* v : surface_floats()) (*v)[out] = (*v)[i];
     integer_n[out] = integer_n[i];
     for (auto* v : {&rad_r, &rad_g, &rad_b}) (*v)[out] = (*v)[i];

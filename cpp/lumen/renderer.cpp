@@ -72,6 +72,10 @@ struct RenderCache {
   std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles
   std::vector<uvec3> bvh_triangles;
   std::unique_ptr<ShadowRayTracer> tracer;
+  // Per object, its own ball (own_ball.h), and per triangle, whether it is a hull face of an
+  // object that has one: made with the BVH.
+  std::vector<OwnBall> own_balls;
+  std::vector<uint8_t> hull_face;
   BvhQuality bvh_quality = BvhQuality::low;
   double bvh_build_ms = 0.0;  // its first (low-quality) build's time
   double bvh_ray_ms = 0.0;    // the shadow rays' time through it since [threads' ms / threads]
@@ -126,6 +130,37 @@ struct PilotPass {
 // Under the budget: whether area light l is sampled by the budget's plan (error_budget.h), with
 // or without a pilot. Not when it asks for the closed form, nor when it is polygonal and
 // unshadowed (the closed form is then exact).
+// The objects' own balls and the hull faces of those that have one, for the BVH just built
+// (own_ball.h): of the closed meshes outside the planar occluders' BVH that no light emits from,
+// under a transform that keeps a volume. Their tolerance and the vertex stage's rounding, in
+// view space: the transform stretches lengths by at most its Frobenius norm, and each float
+// coordinate it computes is off by a few roundings of |A|·|v| + |t|.
+static void find_own_balls(const std::vector<FrameObject>& objects, const Scene& scene, const mat4& view_from_world,
+                           const ViewGeometry& g, RenderCache& cache) {
+  const size_t n = objects.size();
+  std::vector<HullInView> hull(n);
+  std::vector<uint8_t> in_bvh(n);
+  for (size_t o = 0; o < n; ++o) {
+    in_bvh[o] = !cache.tracer->in_planar_bvh(g.object_first_triangle[o]);
+    const HullFaces& faces = objects[o].mesh->hull;
+    if (faces.of_triangle.empty() || scene.objects[o].emitter_light >= 0) continue;
+    const mat4 m = view_from_world * objects[o].world_from_model;
+    const mat3 a(m);
+    const double stretch = std::sqrt(double(glm::dot(a[0], a[0]) + glm::dot(a[1], a[1]) + glm::dot(a[2], a[2])));
+    const double longest = std::max({glm::length(a[0]), glm::length(a[1]), glm::length(a[2])});
+    if (!(std::fabs(double(glm::determinant(a))) >= 1e-6 * longest * longest * longest)) continue;
+    const double largest = std::ldexp(faces.tolerance, 20);  // (hull_faces.h: the tolerance is 2^-20 of it)
+    hull[o].tolerance = float(stretch * faces.tolerance);
+    hull[o].rounding = float(std::ldexp(stretch * std::sqrt(3.0) * largest + glm::length(vec3(m[3])), -21));
+  }
+  cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, hull, in_bvh);
+  cache.hull_face.assign(g.triangles.size(), 0);
+  for (size_t o = 0; o < n; ++o)
+    if (cache.own_balls[o].radius > 0.0f)
+      std::copy(objects[o].mesh->hull.of_triangle.begin(), objects[o].mesh->hull.of_triangle.end(),
+                cache.hull_face.begin() + std::ptrdiff_t(g.object_first_triangle[o]));
+}
+
 static bool sampled_by_budget(const Light& l, const RenderSettings& rs, bool occluders) {
   const auto* a = std::get_if<AreaLight>(&l.model);
   if (!a || a->method == AreaLight::Method::exact) return false;
@@ -308,12 +343,16 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       cache->tracer = std::make_unique<ShadowRayTracer>(cache->bvh_positions.data(), geometry.vertex_count(),
                                                         cache->bvh_triangles.data(), cache->bvh_triangles.size(),
                                                         groups, cache->bvh_quality, object_runs);
+      if (!same) find_own_balls(objects, scene, xf.view_from_world, geometry, *cache);
       if (!same) cache->bvh_source = std::move(source), cache->bvh_build_ms = ms_since(build), cache->bvh_ray_ms = 0.0;
       (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
     stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
     stats.planar_occluders = cache->tracer->planar_occluders();
+    for (const OwnBall& b : cache->own_balls) stats.own_balls += b.radius > 0.0f;
     shading.tracer = cache->tracer.get();
+    shading.own_balls = cache->own_balls.data();
+    shading.hull_face = cache->hull_face.data();
     for (const ViewLight& light : shading.lights)
       shading.batch_shadows = shading.batch_shadows || (light.casts_shadows && batchable(light));
   }
@@ -351,6 +390,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   for (int i = 0; i < workers; ++i) {
     ShadingScratch& scratch = *cache->scratch[size_t(i)];
     scratch.shadow_ns = 0;
+    scratch.rays_past_own_ball = 0;
     scratch.recorded = recorded ? &(*recorded)[size_t(i)] : nullptr;
     scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
     scratch.light_square_sum.clear();
@@ -421,6 +461,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   for (int i = 0; i < workers; ++i) {
     const ShadingScratch& scratch = *cache->scratch[size_t(i)];
     shadow_ns += scratch.shadow_ns;
+    stats.rays_past_own_ball += scratch.rays_past_own_ball;
     for (size_t l = 0; shading.measure_lights && l < scratch.light_square_sum.size(); ++l)
       part->light_sums[l] += scratch.light_square_sum[l];
     for (size_t l = 0; measuring && l < scratch.pilot_square_sum.size(); ++l) {

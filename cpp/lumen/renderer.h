@@ -30,6 +30,8 @@ struct RenderStats {
   bool bvh_refined = false;  // the BVH served again, rebuilt first for faster rays (renderer.cpp)
   std::string bvh_quality;  // the BVH traced: "low" or "medium" (shadow_rays.h), "" without one
   size_t planar_occluders = 0;  // objects the rays pass through only where they may meet them
+  size_t own_balls = 0;           // objects whose hull faces' rays start past their own ball
+  size_t rays_past_own_ball = 0;  // shadow rays that did (own_ball.h)
   // quality "auto", false: its passes' view-space geometry (same camera and objects) / set-up and
   // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;

@@ -204,13 +204,15 @@ static ShadowRay shadow_ray(const FrameShading& f, const SurfaceSample& s, size_
 
 // shadow_ray() for every sample of a batch lit by the point or directional light l, a SIMD
 // group at a time (light_group.h); the samples that the light does not reach get no ray (tfar < 0).
-static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_t l, ShadowRayBatch& rays) {
+// Returns how many start past their own ball.
+static size_t batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_t l, ShadowRayBatch& rays) {
   using namespace simd;
   const size_t count = b.size();
   rays.reserve(count + kMaxWidth);  // (whole groups)
   rays.ignored_group = f.light_group.empty() ? 0u : f.light_group[l];
   const bool directional = std::holds_alternative<DirectionalLight>(f.lights[l].model);
   const vec3 x = f.lights[l].point().position;
+  size_t past = 0;
   for (size_t i = 0; i < count; i += kWidth) {
     const GroupLight<floats> g{load(&b.Lx[i]),    load(&b.Ly[i]),    load(&b.Lz[i]),   load(&b.distance[i]),
                                load(&b.out_r[i]), load(&b.out_g[i]), load(&b.out_b[i])};
@@ -219,7 +221,23 @@ static void batch_shadow_rays(const FrameShading& f, const SampleBatch& b, size_
                                                 directional);
     store(r.ox, rays.ox(i)), store(r.oy, rays.oy(i)), store(r.oz, rays.oz(i));
     store(r.dx, rays.dx(i)), store(r.dy, rays.dy(i)), store(r.dz, rays.dz(i)), store(r.tfar, rays.tfar(i));
+    // Past the own ball of the sample's object, where it has one (own_ball.h).
+    const uint32s object(&b.own_ball[i], stdx::element_aligned);
+    floats tnear(0.0f);
+    if (f.own_balls && stdx::any_of(object != SampleBatch::kNoOwnBall)) {
+      const mask owned = floats([&](auto j) { return object[j] == SampleBatch::kNoOwnBall ? 0.0f : 1.0f; }) > 0.0f;
+      const auto ball = [&](float OwnBall::*field) {
+        return floats([&](auto j) { return object[j] == SampleBatch::kNoOwnBall ? 0.0f : f.own_balls[object[j]].*field; });
+      };
+      tnear = tnear_past_own_ball(r.ox, r.oy, r.oz, r.dx, r.dy, r.dz, r.tfar, load(&b.px[i]), load(&b.py[i]),
+                                  load(&b.pz[i]), load(&b.gx[i]), load(&b.gy[i]), load(&b.gz[i]), ball(&OwnBall::cx),
+                                  ball(&OwnBall::cy), ball(&OwnBall::cz), ball(&OwnBall::radius),
+                                  ball(&OwnBall::reach2), load(&b.ball_height[i]), load(&b.ball_rise[i]), owned);
+      past += size_t(stdx::popcount(tnear > 0.0f && first_lanes(count - i)));
+    }
+    store(tnear, rays.tnear(i));
   }
+  return past;
 }
 
 static void record_batch_rays(const ShadowRayBatch& r, size_t count, std::vector<ShadowRay>& out) {
@@ -386,7 +404,10 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                    light_in_reconstruction ? &lit : nullptr, sc.radiance.data());
   size_t rays_traced = 0;
   if (lit.count > 0) {  // their shadow rays, then each sample's radiance, seen or hidden
-    for (size_t i = 0; i < lit.count; ++i) rays_traced += lit.rays.tfar_of(i) >= 0.0f;
+    for (size_t i = 0; i < lit.count; ++i) {
+      rays_traced += lit.rays.tfar_of(i) >= 0.0f;
+      sc.rays_past_own_ball += *lit.rays.tnear(i) > 0.0f;
+    }
     if (sc.recorded) record_batch_rays(lit.rays, lit.count, *sc.recorded);
     const auto t0 = std::chrono::steady_clock::now();
     f.tracer->trace(lit.rays, lit.count);
@@ -523,7 +544,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       light_batch(b, light);
       float *rr = b.rad_r.data(), *rg = b.rad_g.data(), *rb = b.rad_b.data();
       const float *cr = b.out_r.data(), *cg = b.out_g.data(), *cb = b.out_b.data();
-      batch_shadow_rays(f, b, l, sc.batch_rays);
+      sc.rays_past_own_ball += batch_shadow_rays(f, b, l, sc.batch_rays);
       if (sc.recorded) record_batch_rays(sc.batch_rays, b.size(), *sc.recorded);
       auto t0 = std::chrono::steady_clock::now();
       f.tracer->trace(sc.batch_rays, b.size());

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "batched_lighting.h"
+#include "own_ball.h"
 #include "rasterizer.h"
 #include "scene.h"
 #include "shadow_rays.h"
@@ -43,6 +44,10 @@ struct FrameShading {
   std::vector<rgb> material_base;  // per material: its emission and ambient term at its own kd
   bool textured_batch = false;     // a textured material takes a batch (its kd varies by sample)
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
+  // With the tracer: per object, its own ball, and per triangle, whether it is a hull face of
+  // an object with one (own_ball.h): its shadow rays start past the ball.
+  const OwnBall* own_balls = nullptr;
+  const uint8_t* hull_face = nullptr;
   bool batch_shadows = false;  // a tracer, and a batchable light casting shadows
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through
   // Per light, under quality "auto": the pilot that adaptive sampling starts with (error_budget.h),
@@ -135,6 +140,7 @@ struct ShadingScratch {
   SampleBatch batches[3];  // one per BatchModel
   LightsInReconstruction lit_in_reconstruction;
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
+  size_t rays_past_own_ball = 0;  // of the rays traced, those that started past their own ball
   std::vector<ShadowRay>* recorded = nullptr;  // if set: every shadow ray traced is appended
   ShadingScratch();
   ~ShadingScratch();

@@ -61,6 +61,7 @@ struct ShadowRayTracer::Impl {
   RTCScene scene = nullptr;
   std::vector<unsigned> group_ids;  // user data of the group geometries (stable addresses)
   std::vector<PlanarOccluder> planes;
+  std::vector<size_t> plane_firsts;  // their objects' first triangles
   RTCScene planes_scene = nullptr;  // their triangles (null without any)
   vec3 planes_centre{0.0f};         // a sphere holding them all
   float planes_radius = 0.0f;
@@ -122,7 +123,9 @@ struct ShadowRayTracer::Impl {
       again.copy_to(valid + i, simd::stdx::element_aligned);
       any = any || simd::stdx::any_of(again != 0);
     }
-    if (any) occluded16(valid, planes_scene, ray, c);
+    if (!any) return;
+    std::fill(ray.tnear, ray.tnear + 16, 0.0f);  // (own balls hold none of them: from the start)
+    occluded16(valid, planes_scene, ray, c);
   }
 };
 
@@ -179,6 +182,7 @@ ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, con
     if (o.count == 0 || o.first + o.count > triangle_count || in_a_group(o)) continue;
     if (auto plane = fit_planar_occluder(positions, triangles, o.first, o.count)) {
       impl_->planes.push_back(*plane);
+      impl_->plane_firsts.push_back(o.first);
       runs.push_back({o.first, o.count, -1});
     }
   }
@@ -221,6 +225,10 @@ ShadowRayTracer::~ShadowRayTracer() {
 
 size_t ShadowRayTracer::planar_occluders() const { return impl_->planes.size(); }
 
+bool ShadowRayTracer::in_planar_bvh(size_t first_triangle) const {
+  return std::find(impl_->plane_firsts.begin(), impl_->plane_firsts.end(), first_triangle) != impl_->plane_firsts.end();
+}
+
 void ShadowRayTracer::trace_single(const ShadowRay* rays, size_t count, uint8_t* visible) const {
   Impl::Context context(false);
   for (size_t i = 0; i < count; ++i) {
@@ -232,7 +240,7 @@ void ShadowRayTracer::trace_single(const ShadowRay* rays, size_t count, uint8_t*
     ray.dir_x = r.direction.x;
     ray.dir_y = r.direction.y;
     ray.dir_z = r.direction.z;
-    ray.tnear = 0.0f;
+    ray.tnear = r.tnear;
     ray.tfar = r.tfar;
     ray.time = 0.0f;
     ray.mask = 0xffffffffu;
@@ -242,8 +250,10 @@ void ShadowRayTracer::trace_single(const ShadowRay* rays, size_t count, uint8_t*
     using one = simd::stdx::simd<float, simd::stdx::simd_abi::scalar>;
     if (impl_->planes_scene && ray.tfar >= 0.0f &&
         impl_->may_meet_planes(one(ray.org_x), one(ray.org_y), one(ray.org_z), one(ray.dir_x), one(ray.dir_y),
-                               one(ray.dir_z), one(ray.tfar))[0])
+                               one(ray.dir_z), one(ray.tfar))[0]) {
+      ray.tnear = 0.0f;
       impl_->occluded1(impl_->planes_scene, ray, context);
+    }
     visible[i] = ray.tfar >= 0.0f ? 1 : 0;
   }
 }
@@ -263,7 +273,7 @@ void ShadowRayTracer::trace(const ShadowRay* rays, size_t count, uint8_t* visibl
       packet.dir_x[i] = r.direction.x;
       packet.dir_y[i] = r.direction.y;
       packet.dir_z[i] = r.direction.z;
-      packet.tnear[i] = 0.0f;
+      packet.tnear[i] = r.tnear;
       packet.tfar[i] = r.tfar;
       packet.time[i] = 0.0f;
       packet.mask[i] = 0xffffffffu;
@@ -307,7 +317,7 @@ void ShadowRayBatch::reserve(size_t count) {
 ShadowRay ShadowRayBatch::ray(size_t i) const {
   const Packet& k = packets[i / 16];
   const size_t j = i % 16;
-  return {vec3(k.ox[j], k.oy[j], k.oz[j]), vec3(k.dx[j], k.dy[j], k.dz[j]), k.tfar[j], ignored_group};
+  return {vec3(k.ox[j], k.oy[j], k.oz[j]), vec3(k.dx[j], k.dy[j], k.dz[j]), k.tfar[j], ignored_group, k.tnear[j]};
 }
 
 void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {

@@ -16,12 +16,14 @@ struct ShadowRay {
   vec3 direction;  // unit, toward the light
   float tfar;      // distance to the light (infinity for a directional light)
   uint32_t ignored_group = 0;  // 1 + the index of a triangle group this ray passes through
+  float tnear = 0.0f;          // where it starts being traced through the main BVH (own_ball.h)
 };
 
 // Shadow rays in packets of 16, as the batched lights make them (shading.cpp), in the layout of
 // Embree's RTCRay16 (which shadow_rays.cpp checks), so that a packet is traced where it lies:
-// ray i, lane i % 16 of packet i / 16, is traced where its tfar >= 0, and comes back with tfar < 0
-// where it is occluded (or was not traced). A SIMD group of rays stored from ray i stays in one
+// ray i, lane i % 16 of packet i / 16, is traced where its tfar >= 0, from its tnear through the
+// main BVH (and from 0 through the planar occluders'), and comes back with tfar < 0 where it is
+// occluded (or was not traced). A SIMD group of rays stored from ray i stays in one
 // packet when its width divides 16 and i. The packets only grow.
 struct ShadowRayBatch {
   struct alignas(64) Packet {
@@ -37,9 +39,10 @@ struct ShadowRayBatch {
   float* dx(size_t i) { return &packets[i / 16].dx[i % 16]; }
   float* dy(size_t i) { return &packets[i / 16].dy[i % 16]; }
   float* dz(size_t i) { return &packets[i / 16].dz[i % 16]; }
+  float* tnear(size_t i) { return &packets[i / 16].tnear[i % 16]; }
   float* tfar(size_t i) { return &packets[i / 16].tfar[i % 16]; }
   float tfar_of(size_t i) const { return packets[i / 16].tfar[i % 16]; }
-  ShadowRay ray(size_t i) const;  // (without its group)
+  ShadowRay ray(size_t i) const;  // (with the batch's group)
 };
 
 // A run of triangles that some rays pass through: an area light's own surface, which must not
@@ -64,6 +67,7 @@ class ShadowRayTracer {
                   size_t triangle_count, const std::vector<TriangleGroup>& groups = {},
                   BvhQuality quality = BvhQuality::low, const std::vector<TriangleGroup>& objects = {});
   size_t planar_occluders() const;  // how many of `objects` were
+  bool in_planar_bvh(size_t first_triangle) const;  // whether the object starting there is one
   ~ShadowRayTracer();
   ShadowRayTracer(const ShadowRayTracer&) = delete;
   ShadowRayTracer& operator=(const ShadowRayTracer&) = delete;

@@ -37,7 +37,10 @@ struct FaceRecord {
   float base[3];  // emission and ambient (FrameShading::material_base): each sample's radiance to start
   VertexOrder order;
   int32_t integer_n, two_sided, model;  // model: its BatchModel
-  uint32_t triangle, material;
+  uint32_t triangle, material, object;
+  // A hull face of an object with an own ball (own_ball.h): its shadow rays start past the ball.
+  int32_t past_ball;
+  float ball[4], reach2, min_height, min_rise;  // the ball's centre and radius; face_clearance()'s
 };
 
 struct ReconstructionScratch {

@@ -28,6 +28,8 @@ class _RenderReport(TypedDict):
     bvh_refined: bool  # the last frame's, rebuilt first for faster rays (Embree's medium quality)
     bvh_quality: str | None  # the BVH traced: "low" or "medium"; None without shadow rays
     planar_occluders: int  # planar objects in a BVH of their own, traced only by rays that may meet them
+    own_balls: int  # objects whose hull faces' shadow rays start past a ball that holds only the object
+    rays_past_own_ball: int  # the shadow rays that did
     geometry_built: bool  # quality "auto", false: its passes' vertex stage served again
     setup_built: bool  # quality "auto", false: their set-up and bins too (the same size and tiles)
     ms_tiles: float

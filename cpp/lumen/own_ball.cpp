@@ -1,0 +1,82 @@
+#include "own_ball.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace lumen {
+
+std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles,
+                               const std::vector<size_t>& first, const std::vector<HullInView>& hull,
+                               const std::vector<uint8_t>& in_bvh) {
+  const size_t objects = first.empty() ? 0 : first.size() - 1;
+  std::vector<OwnBall> balls(objects);
+  // Each object's bounding sphere about its box's centre (in double, from the float vertices).
+  std::vector<dvec3> centre(objects);
+  std::vector<double> bound(objects, -1.0);  // (< 0: not in the BVH, or no triangles)
+  for (size_t o = 0; o < objects; ++o) {
+    if (!in_bvh[o] || first[o] == first[o + 1]) continue;
+    dvec3 lo(INFINITY), hi(-INFINITY);
+    for (size_t t = first[o]; t < first[o + 1]; ++t)
+      for (int k = 0; k < 3; ++k) lo = glm::min(lo, dvec3(positions[triangles[t][k]])), hi = glm::max(hi, dvec3(positions[triangles[t][k]]));
+    centre[o] = 0.5 * (lo + hi);
+    double r2 = 0.0;
+    for (size_t t = first[o]; t < first[o + 1]; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const dvec3 q = dvec3(positions[triangles[t][k]]) - centre[o];
+        r2 = std::max(r2, glm::dot(q, q));
+      }
+    bound[o] = std::sqrt(r2) * (1.0 + 1e-9);
+  }
+  // The others, by their centre's x: an object's nearest are found walking out from it.
+  std::vector<uint32_t> by_x;
+  double widest = 0.0;
+  for (size_t o = 0; o < objects; ++o)
+    if (bound[o] >= 0.0) by_x.push_back(uint32_t(o)), widest = std::max(widest, bound[o]);
+  std::sort(by_x.begin(), by_x.end(), [&](uint32_t a, uint32_t b) { return centre[a].x < centre[b].x; });
+  constexpr double kFar = 1e18;  // (alone: the ball is still finite, its square a float)
+  for (size_t i = 0; i < by_x.size(); ++i) {
+    const uint32_t o = by_x[i];
+    if (!(hull[o].tolerance >= 0.0f)) continue;
+    double free = kFar;
+    const auto visit = [&](size_t j) {
+      const uint32_t q = by_x[j];
+      if (std::fabs(centre[q].x - centre[o].x) - widest >= free) return false;
+      free = std::min(free, glm::length(centre[q] - centre[o]) - bound[q]);
+      return true;
+    };
+    for (size_t j = i; j-- > 0 && visit(j);) {}
+    for (size_t j = i + 1; j < by_x.size() && visit(j);) ++j;
+    // Short of the free ball: room for the rounding of an exit point and of its distance (reach2),
+    // and more again for the exit computed in float (radius).
+    const double scale = glm::length(centre[o]) + free;
+    const double reach = free - std::ldexp(scale, -18), radius = free - std::ldexp(scale, -17);
+    if (!(radius > 0.0) || !std::isfinite(scale)) continue;
+    OwnBall& b = balls[o];
+    b.cx = float(centre[o].x), b.cy = float(centre[o].y), b.cz = float(centre[o].z);
+    b.radius = float(radius), b.reach2 = float(reach * reach);
+    b.clearance = hull[o].tolerance, b.rounding = hull[o].rounding;
+  }
+  return balls;
+}
+
+FaceClearance face_clearance(const OwnBall& ball, const vec3 p[3]) {
+  FaceClearance f;
+  if (!(ball.radius > 0.0f)) return f;
+  const dvec3 a(p[0]), b(p[1]), c(p[2]);
+  const double area2 = glm::length(glm::cross(b - a, c - a));
+  const double longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+  if (!(area2 > 0.0)) return f;
+  // Moving a vertex by e turns the plane by at most e over the triangle's least altitude,
+  // area2 / longest; each coordinate of each is up to `rounding` off (3√3 < 8), and the float
+  // normal's own rounding.
+  const double tilt = 8.0 * double(ball.rounding) * longest / area2 + std::ldexp(1.0, -20);
+  if (!(tilt < std::ldexp(1.0, -6))) return f;
+  f.usable = true;
+  f.min_rise = float(tilt);
+  // A ray's start lies within 3 edges of the first vertex (lifted and offset, ray_offset.h).
+  f.min_height = float(double(ball.clearance) + 4.0 * double(ball.rounding) + 3.0 * longest * tilt);
+  return f;
+}
+
+}  // namespace lumen
