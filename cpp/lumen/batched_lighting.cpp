@@ -29,9 +29,9 @@ bool batchable(const ViewLight& light) {
 
 // The float arrays that describe the samples (what push() fills), and those light_batch() and
 // the caller fill per light.
-std::array<std::vector<float>*, 27> SampleBatch::surface_floats() {
+std::array<std::vector<float>*, 29> SampleBatch::surface_floats() {
   return {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
-          &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &ball_height, &ball_rise};
+          &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &plane_nx, &plane_ny, &plane_nz, &plane_offset};
 }
 
 const SampleBatch::Exponents& SampleBatch::exponents() {
@@ -82,7 +82,7 @@ void SampleBatch::push(const SurfaceSample& s, float exponent, vec3 start, rgb r
   n[i] = exponent;
   integer_n[i] = integer_exponent(exponent);
   start_x[i] = start.x, start_y[i] = start.y, start_z[i] = start.z;
-  own_ball[i] = kNoOwnBall, ball_height[i] = ball_rise[i] = 0.0f;
+  own_ball[i] = kNoOwnBall, plane_nx[i] = plane_ny[i] = plane_nz[i] = plane_offset[i] = 0.0f;
 }
 
 void SampleBatch::keep_only(const uint32_t* keep) {

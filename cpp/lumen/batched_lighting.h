@@ -58,11 +58,11 @@ struct SampleBatch {
   std::vector<float> bx, by, bz, px, py, pz, nx, ny, nz, gx, gy, gz, vx, vy, vz;
   std::vector<float> kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, n, start_x, start_y, start_z;
   std::vector<int32_t> integer_n;  // power.h's integer_exponent(n)
-  // A sample on the front of a hull face with an own ball (own_ball.h): the object, and
-  // face_clearance()'s values; else kNoOwnBall.
+  // A sample on a hull face of an object with an own ball (own_ball.h): the object and the
+  // face's plane; else kNoOwnBall.
   static constexpr uint32_t kNoOwnBall = 0xffffffffu;
   std::vector<uint32_t> own_ball;
-  std::vector<float> ball_height, ball_rise;
+  std::vector<float> plane_nx, plane_ny, plane_nz, plane_offset;
   // The last light_batch: what the light gives each sample (L, distance, as in LightSample)
   // and f·max(0, N·L)·E⊥, the unshadowed radiance it reflects (0 where the light is behind).
   std::vector<float> Lx, Ly, Lz, distance, out_r, out_g, out_b;
@@ -91,7 +91,7 @@ struct SampleBatch {
   const Exponents& exponents();
 
  private:
-  std::array<std::vector<float>*, 27> surface_floats();
+  std::array<std::vector<float>*, 29> surface_floats();
   size_t count_ = 0;
   std::optional<Exponents> exponents_;  // (forgotten when the samples change)
 };

@@ -7,7 +7,7 @@
 namespace lumen {
 
 std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles,
-                               const std::vector<size_t>& first, const std::vector<HullInView>& hull,
+                               const std::vector<size_t>& first, const std::vector<float>& clearance,
                                const std::vector<uint8_t>& in_bvh) {
   const size_t objects = first.empty() ? 0 : first.size() - 1;
   std::vector<OwnBall> balls(objects);
@@ -37,7 +37,7 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
   constexpr double kFar = 1e18;  // (alone: the ball is still finite, its square a float)
   for (size_t i = 0; i < by_x.size(); ++i) {
     const uint32_t o = by_x[i];
-    if (!(hull[o].tolerance >= 0.0f)) continue;
+    if (!(clearance[o] >= 0.0f)) continue;
     double free = kFar;
     const auto visit = [&](size_t j) {
       const uint32_t q = by_x[j];
@@ -55,28 +55,17 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
     OwnBall& b = balls[o];
     b.cx = float(centre[o].x), b.cy = float(centre[o].y), b.cz = float(centre[o].z);
     b.radius = float(radius), b.reach2 = float(reach * reach);
-    b.clearance = hull[o].tolerance, b.rounding = hull[o].rounding;
+    b.clearance = clearance[o];
   }
   return balls;
 }
 
-FaceClearance face_clearance(const OwnBall& ball, const vec3 p[3]) {
-  FaceClearance f;
-  if (!(ball.radius > 0.0f)) return f;
-  const dvec3 a(p[0]), b(p[1]), c(p[2]);
-  const double area2 = glm::length(glm::cross(b - a, c - a));
-  const double longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
-  if (!(area2 > 0.0)) return f;
-  // Moving a vertex by e turns the plane by at most e over the triangle's least altitude,
-  // area2 / longest; each coordinate of each is up to `rounding` off (3√3 < 8), and the float
-  // normal's own rounding.
-  const double tilt = 8.0 * double(ball.rounding) * longest / area2 + std::ldexp(1.0, -20);
-  if (!(tilt < std::ldexp(1.0, -6))) return f;
-  f.usable = true;
-  f.min_rise = float(tilt);
-  // A ray's start lies within 3 edges of the first vertex (lifted and offset, ray_offset.h).
-  f.min_height = float(double(ball.clearance) + 4.0 * double(ball.rounding) + 3.0 * longest * tilt);
-  return f;
+FacePlane view_face_plane(const OwnBallObject& o, size_t triangle) {
+  const uvec3 t = o.mesh->triangles[triangle - o.first_triangle];
+  const dvec3 a(o.mesh->positions[t.x]), b(o.mesh->positions[t.y]), c(o.mesh->positions[t.z]);
+  const dvec3 n = glm::normalize(o.normal_from_model * glm::cross(b - a, c - a));
+  const dvec3 p = dvec3(o.view_from_model * dvec4(a, 1.0));
+  return {float(n.x), float(n.y), float(n.z), float(glm::dot(n, p))};
 }
 
 }  // namespace lumen

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "mesh.h"
 #include "simd.h"
 #include "types.h"
 
@@ -24,50 +25,53 @@ struct OwnBall {
   float radius = 0.0f;     // (0: none) the ball an exit is computed on, short of the free one
   float reach2 = 0.0f;     // the square of the farthest an exit point may lie from the centre
   float clearance = 0.0f;  // how far its vertices may lie in front of a hull face's plane
-  float rounding = 0.0f;   // the most the view-space vertices are off their exact places
-};
-
-// How an object's hull faces hold in view space: the hull faces' tolerance, and the rounding of
-// the vertex stage's float transform, both in view-space units (OwnBall::clearance, rounding).
-struct HullInView {
-  float tolerance = -1.0f;  // < 0: no hull faces
-  float rounding = 0.0f;
 };
 
 // The own balls of the objects of the triangles [first[o], first[o + 1]) of `positions`: for
-// each object with hull faces (hull[o]) in the BVH (in_bvh[o]), the ball free of every other
-// object in the BVH; none for the others.
+// each object in the BVH (in_bvh[o]) with hull faces, the ball free of every other object in the
+// BVH; none for the others. clearance[o] (< 0: no hull faces): how far in front of a hull face's
+// plane its view-space vertices may lie (the faces' tolerance and the vertex stage's rounding).
 std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles,
-                               const std::vector<size_t>& first, const std::vector<HullInView>& hull,
+                               const std::vector<size_t>& first, const std::vector<float>& clearance,
                                const std::vector<uint8_t>& in_bvh);
 
-// What a face adds to its ball's test (the tilt of its float plane, from the rounding of its
-// vertices): the least height over its plane a ray must start at, the least rise d·n, or none
-// (a sliver, whose plane the rounding tilts too far). p: its view-space vertices, n its unit
-// normal out of the object.
-struct FaceClearance {
-  bool usable = false;
-  float min_height = 0.0f, min_rise = 0.0f;
+// A hull face's plane in view space, n·x = offset, n its unit normal out of the object: the
+// exact image of its model-space plane (in double, from the model's vertices), which the
+// object's view-space vertices lie behind within the clearance (the plane of the float
+// view-space vertices would be tilted by their rounding, the more the thinner the face).
+struct FacePlane {
+  float nx, ny, nz, offset;
 };
-FaceClearance face_clearance(const OwnBall& ball, const vec3 p[3]);
+// What an object's faces' planes are found from: its mesh, whose triangle i is the frame's
+// first_triangle + i, and its transform to view space with the normals' matrix A^-T of its
+// linear part A.
+struct OwnBallObject {
+  const Mesh* mesh = nullptr;
+  size_t first_triangle = 0;
+  dmat4 view_from_model{1.0};
+  dmat3 normal_from_model{1.0};
+};
+// The plane of the frame's triangle `triangle` of object `o`.
+FacePlane view_face_plane(const OwnBallObject& o, size_t triangle);
 
 // Where shadow rays in SIMD lanes (simd.h) start being traced: past their own ball where they
-// leave a hull face of its object (`hull`) in front of it and away from it, else 0. o, d: the
-// ray (d a unit vector), tfar its end (< 0: not traced); p the face's first vertex and n its
-// unit normal out of the object; c, radius, reach2: the object's ball; min_height, min_rise:
-// face_clearance()'s.
+// leave a hull face of its object (`hull`) in front of its plane and away from it, else 0. o, d:
+// the ray (d a unit vector), tfar its end (< 0: not traced); n, offset: the face's plane
+// (FacePlane); c, radius, reach2, clearance: the object's ball.
 template <class F>
 LUMEN_KERNEL F tnear_past_own_ball(const F& ox, const F& oy, const F& oz, const F& dx, const F& dy, const F& dz,
-                                   const F& tfar, const F& px, const F& py, const F& pz, const F& nx, const F& ny,
-                                   const F& nz, const F& cx, const F& cy, const F& cz, const F& radius,
-                                   const F& reach2, const F& min_height, const F& min_rise,
-                                   typename F::mask_type hull) {
+                                   const F& tfar, const F& nx, const F& ny, const F& nz, const F& offset,
+                                   const F& cx, const F& cy, const F& cz, const F& radius, const F& reach2,
+                                   const F& clearance, typename F::mask_type hull) {
   using simd::select;
-  const F height = (ox - px) * nx + (oy - py) * ny + (oz - pz) * nz;
+  using simd::stdx::abs;
+  constexpr float kRounding = 1.0f / (1 << 20);  // (of n·o - offset and of n·d, in float)
+  const F height = nx * ox + ny * oy + nz * oz - offset;
   const F rise = dx * nx + dy * ny + dz * nz;
   const F qx = ox - cx, qy = oy - cy, qz = oz - cz;
   const F b = qx * dx + qy * dy + qz * dz, c = qx * qx + qy * qy + qz * qz - radius * radius;
-  hull = hull && height > min_height && rise > min_rise && c < 0.0f && tfar > 0.0f;
+  hull = hull && height > clearance + kRounding * (abs(ox) + abs(oy) + abs(oz) + abs(offset)) && rise > kRounding &&
+         c < 0.0f && tfar > 0.0f;
   const F root = simd::stdx::sqrt(select(hull, b * b - c, 1.0f));
   // t² + 2bt + c = 0's positive root, without cancellation.
   F t = select(b > 0.0f, -c / (b + root), root - b);

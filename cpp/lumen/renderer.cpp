@@ -75,6 +75,7 @@ struct RenderCache {
   // Per object, its own ball (own_ball.h), and per triangle, whether it is a hull face of an
   // object that has one: made with the BVH.
   std::vector<OwnBall> own_balls;
+  std::vector<OwnBallObject> own_ball_objects;
   std::vector<uint8_t> hull_face;
   BvhQuality bvh_quality = BvhQuality::low;
   double bvh_build_ms = 0.0;  // its first (low-quality) build's time
@@ -132,28 +133,30 @@ struct PilotPass {
 // unshadowed (the closed form is then exact).
 // The objects' own balls and the hull faces of those that have one, for the BVH just built
 // (own_ball.h): of the closed meshes outside the planar occluders' BVH that no light emits from,
-// under a transform that keeps a volume. Their tolerance and the vertex stage's rounding, in
-// view space: the transform stretches lengths by at most its Frobenius norm, and each float
-// coordinate it computes is off by a few roundings of |A|·|v| + |t|.
+// under a transform that keeps a volume. Their clearance in view space: the faces' tolerance,
+// stretched at most by the transform's Frobenius norm, and the vertex stage's rounding, a few
+// roundings of |A|·|v| + |t| in each float coordinate it computes.
 static void find_own_balls(const std::vector<FrameObject>& objects, const Scene& scene, const mat4& view_from_world,
                            const ViewGeometry& g, RenderCache& cache) {
   const size_t n = objects.size();
-  std::vector<HullInView> hull(n);
+  std::vector<float> clearance(n, -1.0f);
   std::vector<uint8_t> in_bvh(n);
+  cache.own_ball_objects.assign(n, OwnBallObject());
   for (size_t o = 0; o < n; ++o) {
     in_bvh[o] = !cache.tracer->in_planar_bvh(g.object_first_triangle[o]);
     const HullFaces& faces = objects[o].mesh->hull;
     if (faces.of_triangle.empty() || scene.objects[o].emitter_light >= 0) continue;
-    const mat4 m = view_from_world * objects[o].world_from_model;
-    const mat3 a(m);
-    const double stretch = std::sqrt(double(glm::dot(a[0], a[0]) + glm::dot(a[1], a[1]) + glm::dot(a[2], a[2])));
+    const dmat4 m = dmat4(view_from_world) * dmat4(objects[o].world_from_model);
+    const dmat3 a(m);
+    const double stretch = std::sqrt(glm::dot(a[0], a[0]) + glm::dot(a[1], a[1]) + glm::dot(a[2], a[2]));
     const double longest = std::max({glm::length(a[0]), glm::length(a[1]), glm::length(a[2])});
-    if (!(std::fabs(double(glm::determinant(a))) >= 1e-6 * longest * longest * longest)) continue;
+    if (!(std::fabs(glm::determinant(a)) >= 1e-6 * longest * longest * longest)) continue;
     const double largest = std::ldexp(faces.tolerance, 20);  // (hull_faces.h: the tolerance is 2^-20 of it)
-    hull[o].tolerance = float(stretch * faces.tolerance);
-    hull[o].rounding = float(std::ldexp(stretch * std::sqrt(3.0) * largest + glm::length(vec3(m[3])), -21));
+    const double rounding = std::ldexp(stretch * std::sqrt(3.0) * largest + glm::length(dvec3(m[3])), -21);
+    clearance[o] = float(stretch * faces.tolerance + 4.0 * rounding);
+    cache.own_ball_objects[o] = {objects[o].mesh, g.object_first_triangle[o], m, glm::transpose(glm::inverse(a))};
   }
-  cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, hull, in_bvh);
+  cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, clearance, in_bvh);
   cache.hull_face.assign(g.triangles.size(), 0);
   for (size_t o = 0; o < n; ++o)
     if (cache.own_balls[o].radius > 0.0f)
@@ -352,6 +355,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     for (const OwnBall& b : cache->own_balls) stats.own_balls += b.radius > 0.0f;
     shading.tracer = cache->tracer.get();
     shading.own_balls = cache->own_balls.data();
+    shading.own_ball_objects = cache->own_ball_objects.data();
     shading.hull_face = cache->hull_face.data();
     for (const ViewLight& light : shading.lights)
       shading.batch_shadows = shading.batch_shadows || (light.casts_shadows && batchable(light));
@@ -617,7 +621,7 @@ static Image complete_frame(const Scene& scene, FramePart& probe, RenderStats& s
                   &RenderStats::ms_tiles, &RenderStats::thread_ms_raster, &RenderStats::thread_ms_shade,
                   &RenderStats::thread_ms_shadow_rays})
     rest.*ms += stats.*ms;
-  rest.shadow_rays += stats.shadow_rays;
+  rest.shadow_rays += stats.shadow_rays, rest.rays_past_own_ball += stats.rays_past_own_ball;
   rest.bvh_built |= stats.bvh_built, rest.bvh_refined |= stats.bvh_refined;
   rest.geometry_built |= stats.geometry_built, rest.setup_built |= stats.setup_built;
   stats = std::move(rest);

@@ -229,10 +229,10 @@ static size_t batch_shadow_rays(const FrameShading& f, const SampleBatch& b, siz
       const auto ball = [&](float OwnBall::*field) {
         return floats([&](auto j) { return object[j] == SampleBatch::kNoOwnBall ? 0.0f : f.own_balls[object[j]].*field; });
       };
-      tnear = tnear_past_own_ball(r.ox, r.oy, r.oz, r.dx, r.dy, r.dz, r.tfar, load(&b.px[i]), load(&b.py[i]),
-                                  load(&b.pz[i]), load(&b.gx[i]), load(&b.gy[i]), load(&b.gz[i]), ball(&OwnBall::cx),
-                                  ball(&OwnBall::cy), ball(&OwnBall::cz), ball(&OwnBall::radius),
-                                  ball(&OwnBall::reach2), load(&b.ball_height[i]), load(&b.ball_rise[i]), owned);
+      tnear = tnear_past_own_ball(r.ox, r.oy, r.oz, r.dx, r.dy, r.dz, r.tfar, load(&b.plane_nx[i]),
+                                  load(&b.plane_ny[i]), load(&b.plane_nz[i]), load(&b.plane_offset[i]),
+                                  ball(&OwnBall::cx), ball(&OwnBall::cy), ball(&OwnBall::cz), ball(&OwnBall::radius),
+                                  ball(&OwnBall::reach2), ball(&OwnBall::clearance), owned);
       past += size_t(stdx::popcount(tnear > 0.0f && first_lanes(count - i)));
     }
     store(tnear, rays.tnear(i));

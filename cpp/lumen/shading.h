@@ -47,6 +47,7 @@ struct FrameShading {
   // With the tracer: per object, its own ball, and per triangle, whether it is a hull face of
   // an object with one (own_ball.h): its shadow rays start past the ball.
   const OwnBall* own_balls = nullptr;
+  const OwnBallObject* own_ball_objects = nullptr;
   const uint8_t* hull_face = nullptr;
   bool batch_shadows = false;  // a tracer, and a batchable light casting shadows
   std::vector<uint32_t> light_group;        // per light: the tracer group its rays pass through

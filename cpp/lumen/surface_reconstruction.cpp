@@ -95,12 +95,13 @@ static void face_record(const FrameShading& f, const FaceData& face, FaceRecord&
   r.material = face.material;
   r.object = face.object;
   r.past_ball = 0;
-  if (f.hull_face && f.hull_face[face.triangle] && face.has_normal) {
+  if (f.hull_face && f.hull_face[face.triangle]) {
     const OwnBall& ball = f.own_balls[face.object];
-    const FaceClearance clear = face_clearance(ball, p);
-    r.past_ball = clear.usable;
+    const FacePlane plane = view_face_plane(f.own_ball_objects[face.object], face.triangle);
+    r.past_ball = 1;
     r.ball[0] = ball.cx, r.ball[1] = ball.cy, r.ball[2] = ball.cz, r.ball[3] = ball.radius;
-    r.reach2 = ball.reach2, r.min_height = clear.min_height, r.min_rise = clear.min_rise;
+    r.reach2 = ball.reach2, r.clearance = ball.clearance;
+    r.plane[0] = plane.nx, r.plane[1] = plane.ny, r.plane[2] = plane.nz, r.plane[3] = plane.offset;
   }
 }
 
@@ -259,12 +260,10 @@ static bool reconstruct_face(const FaceRecord& F, const uint32_t* sample_of, siz
     store(r.g0, &out.gx[at]), store(r.g1, &out.gy[at]), store(r.g2, &out.gz[at]);
     // (the face's own values, the same at every sample)
     const auto same = [&](float v, std::vector<float>& to) { store(floats(v), &to[at]); };
-    if (Shadows) {  // (on its front, where g is the normal out of the object)
-      const auto front = r.g0 * F.ng[0] + r.g1 * F.ng[1] + r.g2 * F.ng[2] > 0.0f;
-      uint32s ball(SampleBatch::kNoOwnBall);
-      if (F.past_ball) stdx::where(stdx::static_simd_cast<uint32s>(select(front, 1.0f, 0.0f)) != 0u, ball) = F.object;
-      store(ball, &out.own_ball[at]);
-      same(F.min_height, out.ball_height), same(F.min_rise, out.ball_rise);
+    if (Shadows) {
+      store(uint32s(F.past_ball ? F.object : SampleBatch::kNoOwnBall), &out.own_ball[at]);
+      same(F.plane[0], out.plane_nx), same(F.plane[1], out.plane_ny), same(F.plane[2], out.plane_nz);
+      same(F.plane[3], out.plane_offset);
     }
     same(F.kd[0], out.kd_r), same(F.kd[1], out.kd_g), same(F.kd[2], out.kd_b);
     same(F.ks[0], out.ks_r), same(F.ks[1], out.ks_g), same(F.ks[2], out.ks_b);
@@ -338,11 +337,11 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
       store(ray.dx, lit.rays.dx(at)), store(ray.dy, lit.rays.dy(at)), store(ray.dz, lit.rays.dz(at));
       store(ray.tfar, lit.rays.tfar(at));
       const floats tnear =
-          F.past_ball ? tnear_past_own_ball(ray.ox, ray.oy, ray.oz, ray.dx, ray.dy, ray.dz, ray.tfar, floats(F.p[0]),
-                                            floats(F.p[1]), floats(F.p[2]), floats(F.ng[0]), floats(F.ng[1]),
-                                            floats(F.ng[2]), floats(F.ball[0]), floats(F.ball[1]), floats(F.ball[2]),
-                                            floats(F.ball[3]), floats(F.reach2), floats(F.min_height),
-                                            floats(F.min_rise), ray.tfar >= 0.0f)
+          F.past_ball ? tnear_past_own_ball(ray.ox, ray.oy, ray.oz, ray.dx, ray.dy, ray.dz, ray.tfar,
+                                            floats(F.plane[0]), floats(F.plane[1]), floats(F.plane[2]),
+                                            floats(F.plane[3]), floats(F.ball[0]), floats(F.ball[1]),
+                                            floats(F.ball[2]), floats(F.ball[3]), floats(F.reach2),
+                                            floats(F.clearance), ray.tfar >= 0.0f)
                       : floats(0.0f);
       store(tnear, lit.rays.tnear(at));
       continue;

@@ -40,7 +40,8 @@ struct FaceRecord {
   uint32_t triangle, material, object;
   // A hull face of an object with an own ball (own_ball.h): its shadow rays start past the ball.
   int32_t past_ball;
-  float ball[4], reach2, min_height, min_rise;  // the ball's centre and radius; face_clearance()'s
+  float ball[4], reach2, clearance;  // the ball's centre and radius, ...
+  float plane[4];                    // the face's plane (FacePlane)
 };
 
 struct ReconstructionScratch {

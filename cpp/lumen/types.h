@@ -11,6 +11,7 @@ using glm::uvec3;
 using glm::vec2;
 using glm::vec3;
 using glm::vec4;
+using glm::dmat3;
 using glm::dmat4;
 using glm::dvec3;
 using glm::dvec4;

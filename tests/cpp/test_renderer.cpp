@@ -281,6 +281,50 @@ TEST(Renderer, SamplesLitAsReconstructedTakeTheBatchesBits) {
     }
 }
 
+// Shadow rays that leave a hull face of an object with an own ball start past it (own_ball.h):
+// the image is the same to the bit as with every mesh's hull faces forgotten (spheres and boxes,
+// turned, stretched and one mirrored, before the rectangle; a point light and a directional one,
+// both casting shadows (the batches) or one (lit as reconstructed); 1 and 4 samples a pixel), and
+// many rays do start past.
+TEST(Renderer, RaysPastTheirOwnBallFindWhatTheyFoundFromTheirStart) {
+  for (int spp : {1, 4})
+    for (bool both : {true, false}) {
+      Scene s = busy_scene(2);
+      s.render.spp = spp;
+      s.lights[1].casts_shadows = both;
+      s.render.width = s.render.height = 128;
+      s.objects.resize(1);  // the rectangle
+      for (int k = 0; k < 9; ++k) {
+        Object o;
+        o.where = "objects[" + std::to_string(k + 1) + "]";
+        o.material = 1;
+        o.mesh = std::make_shared<const Mesh>(k % 3 == 0 ? make_box() : make_uv_sphere(12 + 6 * k));
+        const vec3 at(0.9f * float(k % 3 - 1), 0.9f * float(k / 3 - 1), 0.4f + 0.1f * float(k % 2));
+        o.world_from_model = glm::translate(mat4(1.0f), at) * glm::rotate(mat4(1.0f), 0.4f * float(k), vec3(0.3f, 1.0f, 0.2f)) *
+                             glm::scale(mat4(1.0f), vec3(0.25f, 0.2f + 0.02f * float(k), k == 4 ? -0.25f : 0.22f));
+        s.objects.push_back(o);
+      }
+      RenderStats with_stats, without_stats;
+      const Image with = render(s, &with_stats);
+      for (size_t o = 1; o < s.objects.size(); ++o) {
+        Mesh plain = *s.objects[o].mesh;
+        plain.hull = HullFaces();
+        s.objects[o].mesh = std::make_shared<const Mesh>(std::move(plain));
+      }
+      const Image without = render(s, &without_stats);
+      const std::string what = std::to_string(spp) + " spp, " + (both ? "both lights" : "one light") + " casting";
+      ASSERT_EQ(with.pixels.size(), without.pixels.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < with.pixels.size(); ++i) differ += std::memcmp(&with.pixels[i], &without.pixels[i], 4) != 0;
+      EXPECT_EQ(differ, 0u) << what;
+      EXPECT_EQ(with_stats.own_balls, 9u) << what;
+      EXPECT_EQ(without_stats.own_balls, 0u) << what;
+      EXPECT_EQ(without_stats.rays_past_own_ball, 0u) << what;
+      EXPECT_EQ(with_stats.shadow_rays, without_stats.shadow_rays) << what;
+      EXPECT_GT(with_stats.rays_past_own_ball, with_stats.shadow_rays / 5) << what;
+    }
+}
+
 // A progress callback that returns false cancels the render: RenderCancelled.
 TEST(Renderer, ProgressFalseCancelsTinyRender) {
   Scene s = rectangle_scene();
