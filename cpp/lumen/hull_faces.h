@@ -25,6 +25,7 @@ struct HullFaces {
   double tolerance = 0.0;            // in the mesh's units: 2^-20 of its largest coordinate
 };
 
-HullFaces find_hull_faces(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles);
+// On `threads` threads (0: all cores).
+HullFaces find_hull_faces(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles, int threads = 0);
 
 }  // namespace lumen

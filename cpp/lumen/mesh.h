@@ -3,7 +3,6 @@
 #include <string>
 #include <vector>
 
-#include "hull_faces.h"
 #include "types.h"
 
 namespace lumen {
@@ -16,12 +15,7 @@ struct Mesh {
   // It bounds a solid (mesh_topology.h): seen from outside, its back faces are hidden. Set where
   // the mesh is made: by the loaders from encloses_volume(), by the primitives that are.
   bool closed = false;
-  // Of a closed mesh: its faces on its convex hull (hull_faces.h), set with `closed`
-  // (set_closed()); empty otherwise.
-  HullFaces hull;
 
-  // Sets `closed`, and the hull faces where it is.
-  void set_closed(bool is_closed);
   // Checks indices and finiteness; `where` names the source in the error message.
   void validate(const std::string& where) const;
   // Area-weighted vertex normals (for meshes whose file carries none).

@@ -11,6 +11,7 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
                                const std::vector<uint8_t>& in_bvh) {
   const size_t objects = first.empty() ? 0 : first.size() - 1;
   std::vector<OwnBall> balls(objects);
+  if (std::none_of(clearance.begin(), clearance.end(), [](float c) { return c >= 0.0f; })) return balls;
   // Each object's bounding sphere about its box's centre (in double, from the float vertices).
   std::vector<dvec3> centre(objects);
   std::vector<double> bound(objects, -1.0);  // (< 0: not in the BVH, or no triangles)

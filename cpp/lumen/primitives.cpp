@@ -35,7 +35,7 @@ Mesh make_box() {
     m.triangles.push_back({base, base + 1, base + 2});
     m.triangles.push_back({base, base + 2, base + 3});
   }
-  m.set_closed(true);  // (encloses_volume(), tests/cpp/test_mesh_topology.cpp)
+  m.closed = true;  // (encloses_volume(), tests/cpp/test_mesh_topology.cpp)
   return m;
 }
 
@@ -61,7 +61,7 @@ Mesh make_uv_sphere(int segments) {
       if (i > 0) m.triangles.push_back({a, b, d});          // none at the top pole: zero area
       if (i < rings - 1) m.triangles.push_back({d, b, c});  // none at the bottom pole
     }
-  m.set_closed(true);  // (encloses_volume(), tests/cpp/test_mesh_topology.cpp)
+  m.closed = true;  // (encloses_volume(), tests/cpp/test_mesh_topology.cpp)
   return m;
 }
 

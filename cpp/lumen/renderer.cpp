@@ -11,9 +11,11 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <unordered_map>
 
 #include "camera.h"
 #include "error_budget.h"
+#include "hull_faces.h"
 #include "errors.h"
 #include "parallel.h"
 #include "rasterizer.h"
@@ -72,8 +74,17 @@ struct RenderCache {
   std::vector<vec3> bvh_positions;  // the BVH's own copy of the vertices and triangles
   std::vector<uvec3> bvh_triangles;
   std::unique_ptr<ShadowRayTracer> tracer;
+  // The closed meshes' hull faces (hull_faces.h), found once the shadow rays traced through the
+  // scene's BVHs would have repaid it (each kept alive, so that its address stays its own), and
+  // those rays' time so far [threads' ms / threads].
+  struct MeshHull {
+    std::shared_ptr<const Mesh> alive;  // (null: the tessellation cache's own)
+    HullFaces faces;
+  };
+  std::unordered_map<const Mesh*, MeshHull> hulls;
+  double ray_ms_served = 0.0;
   // Per object, its own ball (own_ball.h), and per triangle, whether it is a hull face of an
-  // object that has one: made with the BVH.
+  // object that has one: made with the BVH, or when the hull faces are found.
   std::vector<OwnBall> own_balls;
   std::vector<OwnBallObject> own_ball_objects;
   std::vector<uint8_t> hull_face;
@@ -144,8 +155,10 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
   cache.own_ball_objects.assign(n, OwnBallObject());
   for (size_t o = 0; o < n; ++o) {
     in_bvh[o] = !cache.tracer->in_planar_bvh(g.object_first_triangle[o]);
-    const HullFaces& faces = objects[o].mesh->hull;
-    if (faces.of_triangle.empty() || scene.objects[o].emitter_light >= 0) continue;
+    const auto hull = cache.hulls.find(objects[o].mesh);
+    if (hull == cache.hulls.end() || hull->second.faces.of_triangle.empty() || scene.objects[o].emitter_light >= 0)
+      continue;
+    const HullFaces& faces = hull->second.faces;
     const dmat4 m = dmat4(view_from_world) * dmat4(objects[o].world_from_model);
     const dmat3 a(m);
     const double stretch = std::sqrt(glm::dot(a[0], a[0]) + glm::dot(a[1], a[1]) + glm::dot(a[2], a[2]));
@@ -159,9 +172,33 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
   cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, clearance, in_bvh);
   cache.hull_face.assign(g.triangles.size(), 0);
   for (size_t o = 0; o < n; ++o)
-    if (cache.own_balls[o].radius > 0.0f)
-      std::copy(objects[o].mesh->hull.of_triangle.begin(), objects[o].mesh->hull.of_triangle.end(),
+    if (cache.own_balls[o].radius > 0.0f) {
+      const HullFaces& faces = cache.hulls.at(objects[o].mesh).faces;
+      std::copy(faces.of_triangle.begin(), faces.of_triangle.end(),
                 cache.hull_face.begin() + std::ptrdiff_t(g.object_first_triangle[o]));
+    }
+}
+
+// Finds the hull faces of the frame's closed meshes that have none yet, once the shadow rays
+// traced so far would have repaid it (a ski rental, as for the BVH's refinement): the rays that
+// leave hull faces take about half the time (the bench's grid: 34-61% less inside Embree at 11k
+// to 1M triangles), against 0.3 µs a triangle on 2 threads (2.7 ms for a 10k-triangle sphere).
+// Returns whether it found any.
+static bool find_hulls_when_repaid(const std::vector<FrameObject>& objects, const Scene& scene, int threads,
+                                   RenderCache& cache) {
+  constexpr double kHullMsPerTriangle = 0.6e-3;  // [threads' ms]
+  size_t missing = 0;
+  for (const FrameObject& o : objects)
+    if (o.mesh->closed && !cache.hulls.count(o.mesh)) missing += o.mesh->triangles.size();
+  if (missing == 0 || 0.5 * cache.ray_ms_served < kHullMsPerTriangle * double(missing) / double(std::max(1, threads)))
+    return false;
+  for (size_t o = 0; o < objects.size(); ++o) {
+    const Mesh* mesh = objects[o].mesh;
+    if (!mesh->closed || cache.hulls.count(mesh)) continue;
+    const bool own = scene.objects[o].mesh.get() == mesh;
+    cache.hulls[mesh] = {own ? scene.objects[o].mesh : nullptr, find_hull_faces(mesh->positions, mesh->triangles, threads)};
+  }
+  return true;
 }
 
 static bool sampled_by_budget(const Light& l, const RenderSettings& rs, bool occluders) {
@@ -346,10 +383,11 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       cache->tracer = std::make_unique<ShadowRayTracer>(cache->bvh_positions.data(), geometry.vertex_count(),
                                                         cache->bvh_triangles.data(), cache->bvh_triangles.size(),
                                                         groups, cache->bvh_quality, object_runs);
-      if (!same) find_own_balls(objects, scene, xf.view_from_world, geometry, *cache);
       if (!same) cache->bvh_source = std::move(source), cache->bvh_build_ms = ms_since(build), cache->bvh_ray_ms = 0.0;
       (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
+    const bool new_hulls = find_hulls_when_repaid(objects, scene, threads, *cache);
+    if (stats.bvh_built || new_hulls) find_own_balls(objects, scene, xf.view_from_world, geometry, *cache);
     stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
     stats.planar_occluders = cache->tracer->planar_occluders();
     for (const OwnBall& b : cache->own_balls) stats.own_balls += b.radius > 0.0f;
@@ -490,6 +528,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   stats.thread_ms_shade = double(shade_ns) * 1e-6;
   stats.thread_ms_shadow_rays = double(shadow_ns) * 1e-6;
   if (shading.tracer) cache->bvh_ray_ms += stats.thread_ms_shadow_rays / double(workers);
+  if (shading.tracer) cache->ray_ms_served += stats.thread_ms_shadow_rays / double(workers);
   stats.shadow_rays = rays;
   stats.samples = size_t(rs.width) * size_t(rs.height) * size_t(rs.spp);
   stats.ms_total = ms_since(t_start);

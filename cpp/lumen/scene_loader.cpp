@@ -221,7 +221,7 @@ struct Loader {
     auto it = mesh_cache.find(key);
     if (it != mesh_cache.end()) return it->second;
     auto mesh = std::make_shared<Mesh>(load_obj(key, source + ": " + f.path().substr(0, f.path().size() - 5)));
-    mesh->set_closed(encloses_volume(*mesh));
+    mesh->closed = encloses_volume(*mesh);
     mesh_cache[key] = mesh;
     return mesh;
   }
@@ -285,7 +285,7 @@ struct Loader {
       f.warn_unknown_keys({"type", "material", "transform", "two_sided", "name", "shading"}, scene.warnings);
       mesh = std::make_shared<Mesh>(type == "box" ? make_box() : make_rectangle());
     }
-    if (type == "mesh" && !f.has("file")) mesh->set_closed(encloses_volume(*mesh));  // (file_mesh's are set once)
+    if (type == "mesh" && !f.has("file")) mesh->closed = encloses_volume(*mesh);  // (file_mesh's are set once)
     if (type == "mesh" && std::none_of(mesh->triangles.begin(), mesh->triangles.end(), [&](const uvec3& t) {
           const dvec3 a(mesh->positions[t.x]), b(mesh->positions[t.y]), c(mesh->positions[t.z]);
           return glm::length(glm::cross(b - a, c - a)) > 0.0;

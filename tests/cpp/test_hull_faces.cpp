@@ -94,15 +94,12 @@ TEST(HullFaces, DentedSpheresAndATorusAgreeWithBruteForce) {
   }
 }
 
-TEST(HullFaces, AMeshSetClosedHasThemAndAnOpenOneNone) {
-  Mesh box = make_box();
-  EXPECT_EQ(box.hull.of_triangle.size(), box.triangles.size());
-  box.set_closed(false);
-  EXPECT_TRUE(box.hull.of_triangle.empty());
-  Mesh flat = make_rectangle();
-  EXPECT_TRUE(flat.hull.of_triangle.empty());
-  // No face of a mesh turned inside out faces out.
+TEST(HullFaces, AFlatMeshHasThemAllAndOneTurnedInsideOutNone) {
+  // (a flat mesh lies in each face's plane: nothing behind it can be met again, on either side)
+  const Mesh flat = make_rectangle();
+  EXPECT_EQ(find_hull_faces(flat.positions, flat.triangles).of_triangle, std::vector<uint8_t>(flat.triangles.size(), 1));
   Mesh inside_out = make_uv_sphere(32);
   for (uvec3& t : inside_out.triangles) std::swap(t.y, t.z);
   EXPECT_TRUE(find_hull_faces(inside_out.positions, inside_out.triangles).of_triangle.empty());
+  EXPECT_TRUE(find_hull_faces({}, {}).of_triangle.empty());
 }

@@ -281,8 +281,9 @@ TEST(Renderer, SamplesLitAsReconstructedTakeTheBatchesBits) {
     }
 }
 
-// Shadow rays that leave a hull face of an object with an own ball start past it (own_ball.h):
-// the image is the same to the bit as with every mesh's hull faces forgotten (spheres and boxes,
+// Shadow rays that leave a hull face of an object with an own ball start past it (own_ball.h),
+// once the rays have repaid finding the hull faces (a few frames here): the image is the same to
+// the bit as with none (the meshes not known to be closed, so none has hull faces; spheres and boxes,
 // turned, stretched and one mirrored, before the rectangle; a point light and a directional one,
 // both casting shadows (the batches) or one (lit as reconstructed); 1 and 4 samples a pixel), and
 // many rays do start past.
@@ -305,13 +306,17 @@ TEST(Renderer, RaysPastTheirOwnBallFindWhatTheyFoundFromTheirStart) {
         s.objects.push_back(o);
       }
       RenderStats with_stats, without_stats;
-      const Image with = render(s, &with_stats);
-      for (size_t o = 1; o < s.objects.size(); ++o) {
-        Mesh plain = *s.objects[o].mesh;
-        plain.hull = HullFaces();
-        s.objects[o].mesh = std::make_shared<const Mesh>(std::move(plain));
+      Image with;
+      for (int frame = 0; frame < 200 && with_stats.own_balls == 0; ++frame) with = render(s, &with_stats);
+      Scene plain = s;
+      plain.cache.reset();
+      for (size_t o = 1; o < plain.objects.size(); ++o) {
+        Mesh open = *plain.objects[o].mesh;
+        open.closed = false;
+        plain.objects[o].mesh = std::make_shared<const Mesh>(std::move(open));
       }
-      const Image without = render(s, &without_stats);
+      Image without;
+      for (int frame = 0; frame < 5; ++frame) without = render(plain, &without_stats);
       const std::string what = std::to_string(spp) + " spp, " + (both ? "both lights" : "one light") + " casting";
       ASSERT_EQ(with.pixels.size(), without.pixels.size());
       size_t differ = 0;

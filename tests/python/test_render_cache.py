@@ -143,11 +143,21 @@ def test_the_spheres_rays_start_past_their_own_ball():
     # the sphere grid's nine spheres each have a ball that no other enters; rays off them start
     # where they leave it (the same answers: tests/cpp/test_own_ball.cpp, test_renderer.cpp);
     # the Cornell box's two boxes too, a smaller one each
+    # (once the rays have repaid finding the spheres' hull faces: a few frames)
     grid = lumen_cpp.load_scene(sphere_grid_scene(3000, grid=3, size=64, lights=1, shadows=True))
-    report = lumen_cpp.render(grid, report=True)[1]
+    first = lumen_cpp.render(grid, report=True)[1]
+    assert first["own_balls"] == 0 and first["rays_past_own_ball"] == 0
+    for _ in range(200):
+        report = lumen_cpp.render(grid, report=True)[1]
+        if report["own_balls"]:
+            break
     assert report["own_balls"] == 9
     assert 0.2 * report["shadow_rays"] < report["rays_past_own_ball"] < report["shadow_rays"]
     off = lumen_cpp.render(grid, report=True, shadows=False)[1]
     assert off["own_balls"] == 0 and off["rays_past_own_ball"] == 0
-    cornell = lumen_cpp.render(lumen_cpp.load_scene("scenes/cornell.json"), report=True, width=96, height=96)[1]
+    box = lumen_cpp.load_scene("scenes/cornell.json")
+    for _ in range(200):
+        cornell = lumen_cpp.render(box, report=True, width=96, height=96)[1]
+        if cornell["own_balls"]:
+            break
     assert cornell["own_balls"] == 2 and cornell["rays_past_own_ball"] > 0
