@@ -56,6 +56,7 @@ message(STATUS "lumen_cpp: Embree ${embree_VERSION} (API ${LUMEN_EMBREE_MAJOR}),
 
 # --- the core library: knows nothing of Python -------------------------------------------------
 add_library(lumen_core STATIC
+  cpp/lumen/ball_shadows.cpp
   cpp/lumen/batched_lighting.cpp
   cpp/lumen/brdf.cpp
   cpp/lumen/camera.cpp

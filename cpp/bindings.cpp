@@ -148,6 +148,7 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["planar_occluders"] = s.planar_occluders;
   d["own_balls"] = s.own_balls;
   d["rays_past_own_ball"] = s.rays_past_own_ball;
+  d["rays_decided_by_balls"] = s.rays_decided_by_balls;
   d["geometry_built"] = s.geometry_built;
   d["setup_built"] = s.setup_built;
   d["ms_tiles"] = s.ms_tiles;

@@ -11,7 +11,6 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
                                const std::vector<uint8_t>& in_bvh) {
   const size_t objects = first.empty() ? 0 : first.size() - 1;
   std::vector<OwnBall> balls(objects);
-  if (std::none_of(clearance.begin(), clearance.end(), [](float c) { return c >= 0.0f; })) return balls;
   // Each object's bounding sphere about its box's centre (in double, from the float vertices).
   std::vector<dvec3> centre(objects);
   std::vector<double> bound(objects, -1.0);  // (< 0: not in the BVH, or no triangles)
@@ -28,6 +27,9 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
         r2 = std::max(r2, glm::dot(q, q));
       }
     bound[o] = std::sqrt(r2) * (1.0 + 1e-9);
+    OwnBall& b = balls[o];
+    b.cx = float(centre[o].x), b.cy = float(centre[o].y), b.cz = float(centre[o].z);
+    b.bound = float(bound[o] * (1.0 + 1e-6) + glm::length(centre[o]) * 1e-6);
   }
   // The others, by their centre's x: an object's nearest are found walking out from it.
   std::vector<uint32_t> by_x;
@@ -54,7 +56,6 @@ std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::ve
     const double reach = free - std::ldexp(scale, -18), radius = free - std::ldexp(scale, -17);
     if (!(radius > 0.0) || !std::isfinite(scale)) continue;
     OwnBall& b = balls[o];
-    b.cx = float(centre[o].x), b.cy = float(centre[o].y), b.cz = float(centre[o].z);
     b.radius = float(radius), b.reach2 = float(reach * reach);
     b.clearance = clearance[o];
   }
@@ -67,6 +68,17 @@ FacePlane view_face_plane(const OwnBallObject& o, size_t triangle) {
   const dvec3 n = glm::normalize(o.normal_from_model * glm::cross(b - a, c - a));
   const dvec3 p = dvec3(o.view_from_model * dvec4(a, 1.0));
   return {float(n.x), float(n.y), float(n.z), float(glm::dot(n, p))};
+}
+
+float inner_radius(const OwnBallObject& o, const OwnBall& ball) {
+  const dvec3 c(ball.cx, ball.cy, ball.cz);
+  double inner = INFINITY;
+  for (size_t t = 0; t < o.mesh->triangles.size(); ++t) {
+    const FacePlane p = view_face_plane(o, o.first_triangle + t);
+    inner = std::min(inner, double(p.offset) - glm::dot(dvec3(p.nx, p.ny, p.nz), c));
+  }
+  inner -= double(ball.clearance) + std::ldexp(glm::length(c) + double(ball.bound), -17);
+  return inner > 0.0 ? float(inner) : 0.0f;
 }
 
 }  // namespace lumen

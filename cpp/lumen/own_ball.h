@@ -21,10 +21,13 @@
 namespace lumen {
 
 struct OwnBall {
-  float cx = 0.0f, cy = 0.0f, cz = 0.0f;
+  float cx = 0.0f, cy = 0.0f, cz = 0.0f;  // the centre of the object's box
   float radius = 0.0f;     // (0: none) the ball an exit is computed on, short of the free one
   float reach2 = 0.0f;     // the square of the farthest an exit point may lie from the centre
   float clearance = 0.0f;  // how far its vertices may lie in front of a hull face's plane
+  // Of every object in the BVH (ball_shadows.h): a sphere about the centre that holds its
+  // triangles (< 0: not in the BVH), and one inside its solid where it is convex (0: none).
+  float bound = -1.0f, inner = 0.0f;
 };
 
 // The own balls of the objects of the triangles [first[o], first[o + 1]) of `positions`: for
@@ -53,6 +56,10 @@ struct OwnBallObject {
 };
 // The plane of the frame's triangle `triangle` of object `o`.
 FacePlane view_face_plane(const OwnBallObject& o, size_t triangle);
+// The radius of a ball about the centre of a convex object's box (every face a hull face) that
+// lies inside its solid: as far as the nearest face's plane, less the clearance and the rounding
+// of ball_shadows.h's tests (0: none).
+float inner_radius(const OwnBallObject& o, const OwnBall& ball);
 
 // Where shadow rays in SIMD lanes (simd.h) start being traced: past their own ball where they
 // leave a hull face of its object (`hull`) in front of its plane and away from it, else 0. o, d:

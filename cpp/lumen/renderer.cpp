@@ -148,7 +148,7 @@ struct PilotPass {
 // stretched at most by the transform's Frobenius norm, and the vertex stage's rounding, a few
 // roundings of |A|·|v| + |t| in each float coordinate it computes.
 static void find_own_balls(const std::vector<FrameObject>& objects, const Scene& scene, const mat4& view_from_world,
-                           const ViewGeometry& g, RenderCache& cache) {
+                           const ViewGeometry& g, int threads, RenderCache& cache) {
   const size_t n = objects.size();
   std::vector<float> clearance(n, -1.0f);
   std::vector<uint8_t> in_bvh(n);
@@ -170,6 +170,16 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
     cache.own_ball_objects[o] = {objects[o].mesh, g.object_first_triangle[o], m, glm::transpose(glm::inverse(a))};
   }
   cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, clearance, in_bvh);
+  // The inner balls of the convex ones (every face a hull face): about the centre, as far as the
+  // nearest face's plane, less the clearance and the rounding of the tests (ball_shadows.h).
+  parallel_for(n, threads, [&](size_t o, int) {
+    const OwnBallObject& object = cache.own_ball_objects[o];
+    OwnBall& ball = cache.own_balls[o];
+    if (!object.mesh || !(ball.bound > 0.0f)) return;
+    const HullFaces& faces = cache.hulls.at(object.mesh).faces;
+    if (std::find(faces.of_triangle.begin(), faces.of_triangle.end(), 0) == faces.of_triangle.end())
+      ball.inner = inner_radius(object, ball);
+  });
   cache.hull_face.assign(g.triangles.size(), 0);
   for (size_t o = 0; o < n; ++o)
     if (cache.own_balls[o].radius > 0.0f) {
@@ -387,7 +397,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
     const bool new_hulls = find_hulls_when_repaid(objects, scene, threads, *cache);
-    if (stats.bvh_built || new_hulls) find_own_balls(objects, scene, xf.view_from_world, geometry, *cache);
+    if (stats.bvh_built || new_hulls) find_own_balls(objects, scene, xf.view_from_world, geometry, threads, *cache);
     stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
     stats.planar_occluders = cache->tracer->planar_occluders();
     for (const OwnBall& b : cache->own_balls) stats.own_balls += b.radius > 0.0f;
@@ -433,6 +443,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     ShadingScratch& scratch = *cache->scratch[size_t(i)];
     scratch.shadow_ns = 0;
     scratch.rays_past_own_ball = 0;
+    scratch.rays_decided_by_balls = 0;
     scratch.recorded = recorded ? &(*recorded)[size_t(i)] : nullptr;
     scratch.pilot_square_sum.clear(), scratch.pilot_variance_sum.clear(), scratch.pilot_count.clear();
     scratch.light_square_sum.clear();
@@ -504,6 +515,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     const ShadingScratch& scratch = *cache->scratch[size_t(i)];
     shadow_ns += scratch.shadow_ns;
     stats.rays_past_own_ball += scratch.rays_past_own_ball;
+    stats.rays_decided_by_balls += scratch.rays_decided_by_balls;
     for (size_t l = 0; shading.measure_lights && l < scratch.light_square_sum.size(); ++l)
       part->light_sums[l] += scratch.light_square_sum[l];
     for (size_t l = 0; measuring && l < scratch.pilot_square_sum.size(); ++l) {
@@ -661,6 +673,7 @@ static Image complete_frame(const Scene& scene, FramePart& probe, RenderStats& s
                   &RenderStats::thread_ms_shadow_rays})
     rest.*ms += stats.*ms;
   rest.shadow_rays += stats.shadow_rays, rest.rays_past_own_ball += stats.rays_past_own_ball;
+  rest.rays_decided_by_balls += stats.rays_decided_by_balls;
   rest.bvh_built |= stats.bvh_built, rest.bvh_refined |= stats.bvh_refined;
   rest.geometry_built |= stats.geometry_built, rest.setup_built |= stats.setup_built;
   stats = std::move(rest);

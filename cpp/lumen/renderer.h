@@ -23,7 +23,7 @@ struct RenderStats {
   double ms_total = 0, ms_vertex = 0, ms_setup = 0, ms_bvh = 0, ms_tiles = 0;
   double ms_budget = 0;  // quality "auto": its measuring passes (part of ms_total)
   double thread_ms_raster = 0, thread_ms_shade = 0;  // summed over threads
-  double thread_ms_shadow_rays = 0;                  // part of shade: inside Embree
+  double thread_ms_shadow_rays = 0;                  // part of shade: the shadow rays (balls and Embree)
   size_t triangles = 0, raster_triangles = 0, samples = 0, shadow_rays = 0;
   int threads = 0;
   bool bvh_built = false;  // false: no shadows, or the BVH of the last frame served again
@@ -32,6 +32,7 @@ struct RenderStats {
   size_t planar_occluders = 0;  // objects the rays pass through only where they may meet them
   size_t own_balls = 0;           // objects whose hull faces' rays start past their own ball
   size_t rays_past_own_ball = 0;  // shadow rays that did (own_ball.h)
+  size_t rays_decided_by_balls = 0;  // shadow rays the objects' balls decided, not Embree (ball_shadows.h)
   // quality "auto", false: its passes' view-space geometry (same camera and objects) / set-up and
   // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <limits>
 
+#include "ball_shadows.h"
 #include "batched_lighting.h"
 #include "parallel.h"
 #include "pixel_buffer.h"
@@ -240,6 +241,16 @@ static size_t batch_shadow_rays(const FrameShading& f, const SampleBatch& b, siz
   return past;
 }
 
+// The rays that the objects' balls decide (ball_shadows.h), where there are balls and the rays
+// pass through no group of their own.
+static void decide_by_balls(const FrameShading& f, vec3 light, bool directional, ShadowRayBatch& rays, size_t count,
+                            ShadingScratch& sc) {
+  if (!f.own_balls || rays.ignored_group != 0) return;
+  const BallDecisions d = decide_by_balls(f.own_balls, f.geometry->object_first_triangle.size() - 1, light, directional,
+                                          rays, count, sc.ball_candidates);
+  sc.rays_decided_by_balls += d.occluded + d.clear;
+}
+
 static void record_batch_rays(const ShadowRayBatch& r, size_t count, std::vector<ShadowRay>& out) {
   for (size_t i = 0; i < count; ++i)
     if (r.tfar_of(i) >= 0.0f) out.push_back(r.ray(i));
@@ -410,6 +421,7 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
     }
     if (sc.recorded) record_batch_rays(lit.rays, lit.count, *sc.recorded);
     const auto t0 = std::chrono::steady_clock::now();
+    decide_by_balls(f, lit.shadow_position, lit.shadow_directional, lit.rays, lit.count, sc);
     f.tracer->trace(lit.rays, lit.count);
     sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     for (size_t i = 0; i < lit.count; ++i) {
@@ -547,6 +559,8 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
       sc.rays_past_own_ball += batch_shadow_rays(f, b, l, sc.batch_rays);
       if (sc.recorded) record_batch_rays(sc.batch_rays, b.size(), *sc.recorded);
       auto t0 = std::chrono::steady_clock::now();
+      decide_by_balls(f, light.point().position, std::holds_alternative<DirectionalLight>(light.model), sc.batch_rays,
+                      b.size(), sc);
       f.tracer->trace(sc.batch_rays, b.size());
       sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
       for (size_t i = 0; i < b.size(); ++i) rays_traced += reflects(cr[i], cg[i], cb[i]);

@@ -142,6 +142,8 @@ struct ShadingScratch {
   LightsInReconstruction lit_in_reconstruction;
   int64_t shadow_ns = 0;  // time spent inside the ray tracer, accumulated
   size_t rays_past_own_ball = 0;  // of the rays traced, those that started past their own ball
+  size_t rays_decided_by_balls = 0;  // and those that the objects' balls decided (ball_shadows.h)
+  std::vector<uint32_t> ball_candidates;
   std::vector<ShadowRay>* recorded = nullptr;  // if set: every shadow ray traced is appended
   ShadingScratch();
   ~ShadingScratch();

@@ -103,10 +103,17 @@ struct ShadowRayTracer::Impl {
     rtcOccluded16(valid, s, &c.context, &ray);
 #endif
   }
-  // The packet's valid rays through the main BVH, then those still unoccluded that may meet a
-  // planar occluder through theirs (an occluded ray comes back with tfar = -inf).
-  void occluded16(int* valid, RTCRay16& ray, Context& c) const {
-    occluded16(valid, scene, ray, c);
+  // The packet's valid rays through the main BVH (but those of `clear`), then those still
+  // unoccluded that may meet a planar occluder through theirs (an occluded ray comes back with
+  // tfar = -inf).
+  void occluded16(int* valid, RTCRay16& ray, Context& c, uint16_t clear = 0) const {
+    if (clear == 0) {
+      occluded16(valid, scene, ray, c);
+    } else if (clear != 0xffff) {
+      alignas(64) int main[16];
+      for (size_t i = 0; i < 16; ++i) main[i] = (clear >> i) & 1 ? 0 : valid[i];
+      occluded16(main, scene, ray, c);
+    }
     if (!planes_scene) return;
     using simd::floats;
     using ints = simd::int32s;
@@ -322,6 +329,7 @@ ShadowRay ShadowRayBatch::ray(size_t i) const {
 
 void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
   Impl::Context context(true);
+  const std::vector<uint16_t>& clear = rays.clear_of_main;
   for (size_t base = 0; base < count; base += 16) {
     ShadowRayBatch::Packet& packet = rays.packets[base / 16];
     alignas(64) int valid[16];
@@ -332,8 +340,10 @@ void ShadowRayTracer::trace(ShadowRayBatch& rays, size_t count) const {
       packet.id[i] = rays.ignored_group;
     }
     if (!any) continue;
-    impl_->occluded16(valid, *reinterpret_cast<RTCRay16*>(&packet), context);
+    impl_->occluded16(valid, *reinterpret_cast<RTCRay16*>(&packet), context,
+                      base / 16 < clear.size() ? clear[base / 16] : uint16_t(0));
   }
+  rays.clear_of_main.clear();
 }
 
 }  // namespace lumen

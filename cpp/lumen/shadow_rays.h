@@ -32,6 +32,9 @@ struct ShadowRayBatch {
   };
   std::vector<Packet> packets;
   uint32_t ignored_group = 0;  // of every ray (ShadowRay::ignored_group)
+  // Per packet, the lanes known to meet nothing in the main BVH (ball_shadows.h), which only the
+  // planar occluders' is asked for; read by the next trace(), which empties it.
+  std::vector<uint16_t> clear_of_main;
   void reserve(size_t count);  // room for `count` rays
   float* ox(size_t i) { return &packets[i / 16].ox[i % 16]; }
   float* oy(size_t i) { return &packets[i / 16].oy[i % 16]; }

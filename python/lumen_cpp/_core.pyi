@@ -30,6 +30,7 @@ class _RenderReport(TypedDict):
     planar_occluders: int  # planar objects in a BVH of their own, traced only by rays that may meet them
     own_balls: int  # objects whose hull faces' shadow rays start past a ball that holds only the object
     rays_past_own_ball: int  # the shadow rays that did
+    rays_decided_by_balls: int  # shadow rays the objects' bounding and inner spheres decided without Embree
     geometry_built: bool  # quality "auto", false: its passes' vertex stage served again
     setup_built: bool  # quality "auto", false: their set-up and bins too (the same size and tiles)
     ms_tiles: float

@@ -139,6 +139,15 @@ def test_the_planar_objects_get_a_bvh_of_their_own():
     assert lumen_cpp.render(grid, report=True, shadows=False)[1]["planar_occluders"] == 0
 
 
+def test_most_of_the_sphere_grids_rays_are_decided_by_the_spheres_balls():
+    # from its first frame (their bounding spheres); after the hull faces, their inner balls too
+    # (that the answers stay the same: tests/cpp/test_ball_shadows.cpp)
+    grid = lumen_cpp.load_scene(sphere_grid_scene(3000, grid=3, size=64, lights=1, shadows=True))
+    first = lumen_cpp.render(grid, report=True)[1]
+    assert 0.3 * first["shadow_rays"] < first["rays_decided_by_balls"] <= first["shadow_rays"]
+    assert lumen_cpp.render(grid, report=True, shadows=False)[1]["rays_decided_by_balls"] == 0
+
+
 def test_the_spheres_rays_start_past_their_own_ball():
     # the sphere grid's nine spheres each have a ball that no other enters; rays off them start
     # where they leave it (the same answers: tests/cpp/test_own_ball.cpp, test_renderer.cpp);
@@ -154,7 +163,7 @@ def test_the_spheres_rays_start_past_their_own_ball():
     assert report["own_balls"] == 9
     assert 0.2 * report["shadow_rays"] < report["rays_past_own_ball"] < report["shadow_rays"]
     off = lumen_cpp.render(grid, report=True, shadows=False)[1]
-    assert off["own_balls"] == 0 and off["rays_past_own_ball"] == 0
+    assert off["own_balls"] == 0 and off["rays_past_own_ball"] == 0 and off["rays_decided_by_balls"] == 0
     box = lumen_cpp.load_scene("scenes/cornell.json")
     for _ in range(200):
         cornell = lumen_cpp.render(box, report=True, width=96, height=96)[1]
