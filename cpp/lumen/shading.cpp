@@ -415,19 +415,25 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                    light_in_reconstruction ? &lit : nullptr, sc.radiance.data());
   size_t rays_traced = 0;
   if (lit.count > 0) {  // their shadow rays, then each sample's radiance, seen or hidden
-    for (size_t i = 0; i < lit.count; ++i) {
-      rays_traced += lit.rays.tfar_of(i) >= 0.0f;
-      sc.rays_past_own_ball += *lit.rays.tnear(i) > 0.0f;
+    using simd::floats;
+    for (size_t i = 0; i < lit.count; i += simd::kWidth) {  // (lit.count: whole groups)
+      rays_traced += size_t(simd::stdx::popcount(simd::load(lit.rays.tfar(i)) >= 0.0f));
+      sc.rays_past_own_ball += size_t(simd::stdx::popcount(simd::load(lit.rays.tnear(i)) > 0.0f));
     }
     if (sc.recorded) record_batch_rays(lit.rays, lit.count, *sc.recorded);
     const auto t0 = std::chrono::steady_clock::now();
     decide_by_balls(f, lit.shadow_position, lit.shadow_directional, lit.rays, lit.count, sc);
     f.tracer->trace(lit.rays, lit.count);
     sc.shadow_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
-    for (size_t i = 0; i < lit.count; ++i) {
-      const bool seen = lit.rays.tfar_of(i) >= 0.0f;
-      sc.radiance[lit.sample[i]] = seen ? rgb(lit.seen_r[i], lit.seen_g[i], lit.seen_b[i])
-                                        : rgb(lit.hidden_r[i], lit.hidden_g[i], lit.hidden_b[i]);
+    for (size_t i = 0; i < lit.count; i += simd::kWidth) {
+      const simd::mask seen = simd::load(lit.rays.tfar(i)) >= 0.0f;
+      const auto pick = [&](const std::vector<float>& s, const std::vector<float>& h) {
+        return simd::select(seen, simd::load(&s[i]), simd::load(&h[i]));
+      };
+      alignas(64) float r[simd::kWidth], g[simd::kWidth], b[simd::kWidth];
+      simd::store(pick(lit.seen_r, lit.hidden_r), r), simd::store(pick(lit.seen_g, lit.hidden_g), g);
+      simd::store(pick(lit.seen_b, lit.hidden_b), b);
+      for (size_t j = 0; j < simd::kWidth; ++j) sc.radiance[lit.sample[i + j]] = rgb(r[j], g[j], b[j]);
     }
   }
   for (size_t si = 0; si < count; ++si) {
