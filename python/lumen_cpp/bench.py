@@ -196,7 +196,8 @@ def compare_packets(lumen_cpp, scene, args) -> None:
 
 def run_shadow_rate(args: argparse.Namespace) -> int:
     """For each scene size: the frame's shadow rays, Embree's raw rate on them (the frame's rays
-    recorded, then traced again alone: rtcOccluded16 on 16 consecutive rays of 4x4-pixel blocks),
+    recorded, each from its start past its own ball, then traced again alone through the BVH:
+    rtcOccluded16 on 16 consecutive rays of 4x4-pixel blocks, none decided by the balls first),
     and the render's own rate, rays / (frame time with shadows - without), everything the rays
     cost the render (set-up, packets, adding what they carry) included; median of the repeats,
     shadows on and off alternating."""
@@ -205,7 +206,7 @@ def run_shadow_rate(args: argparse.Namespace) -> int:
 
     print(f"shadow rays of the bench scene (1 light, which casts them), {args.size}², median of {args.repeats}")
     t = Table(("triangles", 11, ","), ("rays", 10, ","), ("raw Mrays/s", 11, ".1f"), ("render Mrays/s", 14, ".1f"),
-              ("render/raw", 10, ".0%"), ("Embree in render", 16, ".1f"))
+              ("render/raw", 10, ".0%"), ("answering in render", 19, ".1f"))
     t.header()
     for count in [parse_count(c) for c in args.peer_triangles.split(",")]:
         scene = lumen_cpp.load_scene(sphere_grid_scene(count, size=args.size, lights=1, shadows=True))
@@ -227,7 +228,8 @@ def run_shadow_rate(args: argparse.Namespace) -> int:
         t.row(stats["triangles"], rays, raw / 1e6, in_render / 1e6, in_render / raw, statistics.median(inside) / 1e6)
         if replay["rays"] != rays:
             print(f"  (the replay recorded {replay['rays']:,} rays, the render traced {rays:,})")
-    print("render/raw: the target is 70% or more. 'Embree in render': rays / time inside the tracer's calls.")
+    print("render/raw: the target is 70% or more. 'answering in render': rays / time deciding and tracing them "
+          "(the objects' balls, then Embree for the rest: ball_shadows.h).")
     return 0
 
 
