@@ -30,10 +30,11 @@ struct OwnBall {
   float bound = -1.0f, inner = 0.0f;
 };
 
-// The own balls of the objects of the triangles [first[o], first[o + 1]) of `positions`: for
-// each object in the BVH (in_bvh[o]) with hull faces, the ball free of every other object in the
-// BVH; none for the others. clearance[o] (< 0: no hull faces): how far in front of a hull face's
-// plane its view-space vertices may lie (the faces' tolerance and the vertex stage's rounding).
+// The balls of the objects of the triangles [first[o], first[o + 1]) of `positions`: for each
+// object in the BVH (in_bvh[o]), its centre and bounding sphere, and with hull faces, its own
+// ball, free of every other object in the BVH (no inner balls: inner_radius()). clearance[o]
+// (< 0: no hull faces): how far in front of a hull face's plane its view-space vertices may lie
+// (the faces' tolerance and the vertex stage's rounding).
 std::vector<OwnBall> own_balls(const std::vector<vec3>& positions, const std::vector<uvec3>& triangles,
                                const std::vector<size_t>& first, const std::vector<float>& clearance,
                                const std::vector<uint8_t>& in_bvh);

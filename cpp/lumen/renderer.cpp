@@ -15,8 +15,8 @@
 
 #include "camera.h"
 #include "error_budget.h"
-#include "hull_faces.h"
 #include "errors.h"
+#include "hull_faces.h"
 #include "parallel.h"
 #include "rasterizer.h"
 #include "shading.h"
@@ -139,14 +139,13 @@ struct PilotPass {
   double level(size_t l) const { return std::max(mean_square[l], image_level); }
 };
 
-// Under the budget: whether area light l is sampled by the budget's plan (error_budget.h), with
-// or without a pilot. Not when it asks for the closed form, nor when it is polygonal and
-// unshadowed (the closed form is then exact).
-// The objects' own balls and the hull faces of those that have one, for the BVH just built
-// (own_ball.h): of the closed meshes outside the planar occluders' BVH that no light emits from,
-// under a transform that keeps a volume. Their clearance in view space: the faces' tolerance,
-// stretched at most by the transform's Frobenius norm, and the vertex stage's rounding, a few
-// roundings of |A|·|v| + |t| in each float coordinate it computes.
+// The objects' balls for the BVH just built, or for the hull faces just found (own_ball.h): every
+// object's bounding sphere; own balls for the closed meshes with hull faces outside the planar
+// occluders' BVH that no light emits from, under a transform that keeps a volume, and inner
+// balls for the convex ones among them; and the hull faces of those with an own ball. Their
+// clearance in view space: the faces' tolerance, stretched at most by the transform's Frobenius
+// norm, and the vertex stage's rounding, a few roundings of |A|·|v| + |t| in each float
+// coordinate it computes.
 static void find_own_balls(const std::vector<FrameObject>& objects, const Scene& scene, const mat4& view_from_world,
                            const ViewGeometry& g, int threads, RenderCache& cache) {
   const size_t n = objects.size();
@@ -211,6 +210,9 @@ static bool find_hulls_when_repaid(const std::vector<FrameObject>& objects, cons
   return true;
 }
 
+// Under the budget: whether area light l is sampled by the budget's plan (error_budget.h), with
+// or without a pilot. Not when it asks for the closed form, nor when it is polygonal and
+// unshadowed (the closed form is then exact).
 static bool sampled_by_budget(const Light& l, const RenderSettings& rs, bool occluders) {
   const auto* a = std::get_if<AreaLight>(&l.model);
   if (!a || a->method == AreaLight::Method::exact) return false;

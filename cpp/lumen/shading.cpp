@@ -415,7 +415,6 @@ size_t shade_tile(const FrameShading& f, const TileVisibility& vis, ShadingScrat
                    light_in_reconstruction ? &lit : nullptr, sc.radiance.data());
   size_t rays_traced = 0;
   if (lit.count > 0) {  // their shadow rays, then each sample's radiance, seen or hidden
-    using simd::floats;
     for (size_t i = 0; i < lit.count; i += simd::kWidth) {  // (lit.count: whole groups)
       rays_traced += size_t(simd::stdx::popcount(simd::load(lit.rays.tfar(i)) >= 0.0f));
       sc.rays_past_own_ball += size_t(simd::stdx::popcount(simd::load(lit.rays.tnear(i)) > 0.0f));

@@ -44,8 +44,10 @@ struct FrameShading {
   std::vector<rgb> material_base;  // per material: its emission and ambient term at its own kd
   bool textured_batch = false;     // a textured material takes a batch (its kd varies by sample)
   const ShadowRayTracer* tracer = nullptr;  // null: no shadows at all
-  // With the tracer: per object, its own ball, and per triangle, whether it is a hull face of
-  // an object with one (own_ball.h): its shadow rays start past the ball.
+  // With the tracer: per object, its balls (own_ball.h: the shadow rays of its hull faces start
+  // past its own ball; ball_shadows.h: its bounding and inner spheres decide rays before Embree)
+  // and what its faces' planes are found from, and per triangle, whether it is a hull face of an
+  // object with an own ball.
   const OwnBall* own_balls = nullptr;
   const OwnBallObject* own_ball_objects = nullptr;
   const uint8_t* hull_face = nullptr;

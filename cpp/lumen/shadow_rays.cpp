@@ -109,10 +109,11 @@ struct ShadowRayTracer::Impl {
   void occluded16(int* valid, RTCRay16& ray, Context& c, uint16_t clear = 0) const {
     if (clear == 0) {
       occluded16(valid, scene, ray, c);
-    } else if (clear != 0xffff) {
+    } else {
       alignas(64) int main[16];
-      for (size_t i = 0; i < 16; ++i) main[i] = (clear >> i) & 1 ? 0 : valid[i];
-      occluded16(main, scene, ray, c);
+      bool any_main = false;
+      for (size_t i = 0; i < 16; ++i) main[i] = (clear >> i) & 1 ? 0 : valid[i], any_main = any_main || main[i];
+      if (any_main) occluded16(main, scene, ray, c);
     }
     if (!planes_scene) return;
     using simd::floats;

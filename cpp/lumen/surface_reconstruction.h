@@ -40,7 +40,7 @@ struct FaceRecord {
   uint32_t triangle, material, object;
   // A hull face of an object with an own ball (own_ball.h): its shadow rays start past the ball.
   int32_t past_ball;
-  float ball[4], reach2, clearance;  // the ball's centre and radius, ...
+  float ball[4], reach2, clearance;  // the ball: centre and radius, OwnBall::reach2 and clearance
   float plane[4];                    // the face's plane (FacePlane)
 };
 
