@@ -16,10 +16,13 @@
 // The group kernels' functions are inlined wherever the compiler optimises (their values stay
 // in registers); an unoptimised build (the sanitizers') keeps them calls, which compile in a
 // fraction of the time.
+// LUMEN_KERNEL_LAMBDA: the same for a lambda, after its parameters.
 #if defined(__OPTIMIZE__)
 #define LUMEN_KERNEL [[gnu::always_inline]] inline
+#define LUMEN_KERNEL_LAMBDA __attribute__((always_inline))
 #else
 #define LUMEN_KERNEL inline
+#define LUMEN_KERNEL_LAMBDA
 #endif
 
 namespace lumen::simd {

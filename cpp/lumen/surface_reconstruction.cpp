@@ -295,7 +295,7 @@ static void shade_face(const FaceRecord& F, const uint32_t* sample_of, size_t co
   using namespace simd;
   constexpr size_t kWidth = floats::size();
   // lobe^n, n the face's exponent (power.h): in double where n is an integer, else std::pow
-  const auto power = [&](const floats& lobe) {
+  const auto power = [&](const floats& lobe) LUMEN_KERNEL_LAMBDA {
     if (F.integer_n >= 0) return uniform_power(lobe, F.integer_n);
     return floats([&](auto j) { return lumen::power(lobe[j], F.exponent); });
   };
