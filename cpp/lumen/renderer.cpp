@@ -87,6 +87,7 @@ struct RenderCache {
   // object that has one: made with the BVH, or when the hull faces are found.
   std::vector<OwnBall> own_balls;
   std::vector<OwnBallObject> own_ball_objects;
+  bool inner_balls = false;  // the convex objects' inner balls found for these own balls
   std::vector<uint8_t> hull_face;
   BvhQuality bvh_quality = BvhQuality::low;
   double bvh_build_ms = 0.0;  // its first (low-quality) build's time
@@ -141,13 +142,13 @@ struct PilotPass {
 
 // The objects' balls for the BVH just built, or for the hull faces just found (own_ball.h): every
 // object's bounding sphere; own balls for the closed meshes with hull faces outside the planar
-// occluders' BVH that no light emits from, under a transform that keeps a volume, and inner
-// balls for the convex ones among them; and the hull faces of those with an own ball. Their
+// occluders' BVH that no light emits from, under a transform that keeps a volume (their inner
+// balls: find_inner_balls); and the hull faces of those with an own ball. Their
 // clearance in view space: the faces' tolerance, stretched at most by the transform's Frobenius
 // norm, and the vertex stage's rounding, a few roundings of |A|·|v| + |t| in each float
 // coordinate it computes.
 static void find_own_balls(const std::vector<FrameObject>& objects, const Scene& scene, const mat4& view_from_world,
-                           const ViewGeometry& g, int threads, RenderCache& cache) {
+                           const ViewGeometry& g, RenderCache& cache) {
   const size_t n = objects.size();
   std::vector<float> clearance(n, -1.0f);
   std::vector<uint8_t> in_bvh(n);
@@ -169,16 +170,7 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
     cache.own_ball_objects[o] = {objects[o].mesh, g.object_first_triangle[o], m, glm::transpose(glm::inverse(a))};
   }
   cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, clearance, in_bvh);
-  // The inner balls of the convex ones (every face a hull face): about the centre, as far as the
-  // nearest face's plane, less the clearance and the rounding of the tests (ball_shadows.h).
-  parallel_for(n, threads, [&](size_t o, int) {
-    const OwnBallObject& object = cache.own_ball_objects[o];
-    OwnBall& ball = cache.own_balls[o];
-    if (!object.mesh || !(ball.bound > 0.0f)) return;
-    const HullFaces& faces = cache.hulls.at(object.mesh).faces;
-    if (std::find(faces.of_triangle.begin(), faces.of_triangle.end(), 0) == faces.of_triangle.end())
-      ball.inner = inner_radius(object, ball);
-  });
+  cache.inner_balls = false;
   cache.hull_face.assign(g.triangles.size(), 0);
   for (size_t o = 0; o < n; ++o)
     if (cache.own_balls[o].radius > 0.0f) {
@@ -186,6 +178,22 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
       std::copy(faces.of_triangle.begin(), faces.of_triangle.end(),
                 cache.hull_face.begin() + std::ptrdiff_t(g.object_first_triangle[o]));
     }
+}
+
+// The inner balls of the convex objects with own balls (every face a hull face): about the
+// centre, as far as the nearest face's plane, less the clearance and the rounding of the tests
+// (ball_shadows.h). A pass over every face's plane in double (25 ms at 1M triangles on 2 cores):
+// found for a BVH served again (the same camera and objects), not for each frame of a moving one.
+static void find_inner_balls(int threads, RenderCache& cache) {
+  parallel_for(cache.own_balls.size(), threads, [&](size_t o, int) {
+    const OwnBallObject& object = cache.own_ball_objects[o];
+    OwnBall& ball = cache.own_balls[o];
+    if (!object.mesh || !(ball.bound > 0.0f)) return;
+    const HullFaces& faces = cache.hulls.at(object.mesh).faces;
+    if (std::find(faces.of_triangle.begin(), faces.of_triangle.end(), 0) == faces.of_triangle.end())
+      ball.inner = inner_radius(object, ball);
+  });
+  cache.inner_balls = true;
 }
 
 // Finds the hull faces of the frame's closed meshes that have none yet, once the shadow rays
@@ -399,7 +407,8 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       (same ? stats.bvh_refined : stats.bvh_built) = true;
     }
     const bool new_hulls = find_hulls_when_repaid(objects, scene, threads, *cache);
-    if (stats.bvh_built || new_hulls) find_own_balls(objects, scene, xf.view_from_world, geometry, threads, *cache);
+    if (stats.bvh_built || new_hulls) find_own_balls(objects, scene, xf.view_from_world, geometry, *cache);
+    if (!stats.bvh_built && !cache->inner_balls) find_inner_balls(threads, *cache);
     stats.bvh_quality = cache->bvh_quality == BvhQuality::medium ? "medium" : "low";
     stats.planar_occluders = cache->tracer->planar_occluders();
     for (const OwnBall& b : cache->own_balls) stats.own_balls += b.radius > 0.0f;
