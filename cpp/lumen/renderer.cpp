@@ -182,8 +182,9 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
 
 // The inner balls of the convex objects with own balls (every face a hull face): about the
 // centre, as far as the nearest face's plane, less the clearance and the rounding of the tests
-// (ball_shadows.h). A pass over every face's plane in double (25 ms at 1M triangles on 2 cores):
-// found for a BVH served again (the same camera and objects), not for each frame of a moving one.
+// (ball_shadows.h). A pass over every face's plane in double (11 ns a triangle on one core: 5 ms
+// for 1M on 2): found for a BVH served again (the same camera and objects), not for each frame of
+// a moving one.
 static void find_inner_balls(int threads, RenderCache& cache) {
   parallel_for(cache.own_balls.size(), threads, [&](size_t o, int) {
     const OwnBallObject& object = cache.own_ball_objects[o];
