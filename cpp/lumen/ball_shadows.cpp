@@ -7,12 +7,31 @@
 
 namespace lumen {
 
-// The rounding of a distance |p - c + t·d| found in float: a few ULPs of |p - c|₁ + t (with room).
+namespace {
+
+using namespace simd;
+
+// The rounding of a distance |p + t·u| found in float: a few ULPs of |p|₁ + t (with room).
 constexpr float kRounding = 1.0f / (1 << 20);
+
+// The point of the segment p + t·u, t in [t0, t1] (u a unit vector), nearest the origin: its t,
+// its squared distance, and that distance's rounding.
+struct Nearest {
+  floats t, distance2, rounding;
+};
+LUMEN_KERNEL Nearest nearest_to_origin(const floats& px, const floats& py, const floats& pz, const floats& ux,
+                                       const floats& uy, const floats& uz, const floats& t0, const floats& t1) {
+  const floats along = -(px * ux + py * uy + pz * uz);
+  floats t = select(along < t0, t0, along);
+  t = select(t < t1, t, t1);
+  const floats ex = px + t * ux, ey = py + t * uy, ez = pz + t * uz;
+  return {t, ex * ex + ey * ey + ez * ez, kRounding * (stdx::abs(px) + stdx::abs(py) + stdx::abs(pz) + t)};
+}
+
+}  // namespace
 
 BallDecisions decide_by_balls(const OwnBall* balls, size_t objects, vec3 light, bool directional,
                               ShadowRayBatch& rays, size_t count, std::vector<uint32_t>& candidates) {
-  using namespace simd;
   BallDecisions decided;
   const size_t packets = (count + 15) / 16;
   rays.clear_of_main.assign(packets, 0);
@@ -33,26 +52,23 @@ BallDecisions decide_by_balls(const OwnBall* balls, size_t objects, vec3 light, 
   const dvec3 a = 0.5 * (dvec3(lo) + dvec3(hi));
   const double width = 0.5 * glm::length(dvec3(hi) - dvec3(lo));
   dvec3 axis = directional ? dvec3(along_light) : dvec3(light) - a;
-  const double length = directional ? INFINITY : glm::length(axis);
-  if (!(glm::length(axis) > 0.0)) return decided;
-  axis /= glm::length(axis);
-  // (in float lanes of objects, widened by the rounding of the test's terms)
+  const double length = glm::length(axis);
+  if (!(length > 0.0)) return decided;
+  axis /= length;
+  // (in float lanes of objects, the capsule's axis about each centre)
   candidates.clear();
   const vec3 af(a), xf(axis);
-  const float lf = float(length), wf = float(width) * 1.00001f;
+  const floats reach(directional ? INFINITY : float(length));
+  const float wf = float(width) * 1.00001f;
   for (size_t q = 0; q < objects; q += kWidth) {
     const auto field = [&](float OwnBall::*f, float none) {
       return floats([&](auto j) { return q + j < objects ? balls[q + j].*f : none; });
     };
     const floats bound = field(&OwnBall::bound, -1.0f);
-    const floats px = field(&OwnBall::cx, 0.0f) - af.x, py = field(&OwnBall::cy, 0.0f) - af.y,
-                 pz = field(&OwnBall::cz, 0.0f) - af.z;
-    floats along = px * xf.x + py * xf.y + pz * xf.z;
-    along = select(along < 0.0f, 0.0f, along);
-    along = select(along > lf, lf, along);
-    const floats ex = px - along * xf.x, ey = py - along * xf.y, ez = pz - along * xf.z;
-    const floats r = bound + wf + kRounding * (stdx::abs(px) + stdx::abs(py) + stdx::abs(pz) + along);
-    const mask near = bound >= 0.0f && ex * ex + ey * ey + ez * ez <= r * r;
+    const Nearest e = nearest_to_origin(af.x - field(&OwnBall::cx, 0.0f), af.y - field(&OwnBall::cy, 0.0f),
+                                        af.z - field(&OwnBall::cz, 0.0f), xf.x, xf.y, xf.z, 0.0f, reach);
+    const floats r = bound + wf + e.rounding;
+    const mask near = bound >= 0.0f && e.distance2 <= r * r;
     for (size_t j = 0; j < kWidth && stdx::any_of(near); ++j)
       if (near[j]) candidates.push_back(uint32_t(q + j));
   }
@@ -68,17 +84,12 @@ BallDecisions decide_by_balls(const OwnBall* balls, size_t objects, vec3 light, 
     for (uint32_t q : candidates) {
       const OwnBall& b = balls[q];
       const floats qx = ox - b.cx, qy = oy - b.cy, qz = oz - b.cz;
-      const floats along = -(qx * dx + qy * dy + qz * dz);
-      floats t = select(along < t0, t0, along);
-      t = select(t < t1, t, t1);
-      const floats ex = qx + t * dx, ey = qy + t * dy, ez = qz + t * dz;
-      const floats near2 = ex * ex + ey * ey + ez * ez;
+      const Nearest e = nearest_to_origin(qx, qy, qz, dx, dy, dz, t0, t1);
       const floats sx = qx + t0 * dx, sy = qy + t0 * dy, sz = qz + t0 * dz;
       const floats start2 = sx * sx + sy * sy + sz * sz;
-      const floats slack = kRounding * (stdx::abs(qx) + stdx::abs(qy) + stdx::abs(qz) + t);
-      const floats out = b.bound + slack, in = b.inner - slack;
-      may_meet = may_meet || near2 <= out * out;
-      occluded = occluded || (in > 0.0f && near2 < in * in && start2 > out * out);
+      const floats out = b.bound + e.rounding, in = b.inner - e.rounding;
+      may_meet = may_meet || e.distance2 <= out * out;
+      occluded = occluded || (in > 0.0f && e.distance2 < in * in && start2 > out * out);
     }
     occluded = occluded && traced;
     const mask clear = traced && !may_meet;

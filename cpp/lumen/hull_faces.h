@@ -10,8 +10,8 @@
 // Brunn-Minkowski Theory", 2nd ed., 2014, §1.7.) The tolerance covers the rounding of the float
 // vertices, which leaves the four corners of a flat quad a few ULPs off each other's planes.
 //
-// h(n) is bounded through a tree of boxes over the vertices (a box's corner farthest along n):
-// for a convex mesh only the boxes near F are opened, O(log V) of them.
+// h(n) is bounded through a tree over the vertices (each node's box, and its extent along its
+// direction from the mesh's centre): for a convex mesh only the nodes near F are opened.
 #pragma once
 #include <cstdint>
 #include <vector>

@@ -4,11 +4,13 @@
 #pragma once
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <vector>
 
 #include "lumen/hull_faces.h"
 #include "lumen/mesh.h"
 #include "lumen/own_ball.h"
+#include "lumen/shadow_rays.h"
 
 namespace lumen {
 
@@ -36,6 +38,24 @@ struct Placed {
     hull_face.insert(hull_face.end(), faces.of_triangle.begin(), faces.of_triangle.end());
     first.push_back(triangles.size());
     hull_face.resize(triangles.size(), 0);
+  }
+};
+
+// The scene in a tracer as the renderer builds one (each object a run; the planar ones in a BVH
+// of their own), and its objects' balls (without inner balls).
+struct PlacedTracer {
+  std::vector<vec3> padded;  // the positions and the element Embree reads past them
+  std::unique_ptr<ShadowRayTracer> tracer;
+  std::vector<OwnBall> balls;
+  explicit PlacedTracer(const Placed& s) : padded(s.positions) {
+    padded.push_back(vec3(0.0f));
+    std::vector<TriangleGroup> runs;
+    for (size_t o = 0; o + 1 < s.first.size(); ++o) runs.push_back({s.first[o], s.first[o + 1] - s.first[o]});
+    tracer = std::make_unique<ShadowRayTracer>(padded.data(), s.positions.size(), s.triangles.data(),
+                                               s.triangles.size(), std::vector<TriangleGroup>{}, BvhQuality::low, runs);
+    std::vector<uint8_t> in_bvh;
+    for (const TriangleGroup& r : runs) in_bvh.push_back(!tracer->in_planar_bvh(r.first));
+    balls = own_balls(s.positions, s.triangles, s.first, s.clearance, in_bvh);
   }
 };
 

@@ -49,16 +49,10 @@ TEST(BallShadows, DecidedRaysAnswerAsTracedOnes) {
   s.add(make_rectangle(), glm::rotate(glm::scale(glm::translate(mat4(1.0f), vec3(0.0f, -1.0f, -13.0f)), vec3(30.0f)),
                                       -glm::half_pi<float>(), vec3(1.0f, 0.0f, 0.0f)));
   const size_t objects = centres.size() + 1, in_main = s.first[centres.size()];
-  std::vector<TriangleGroup> runs;
-  for (size_t o = 0; o < objects; ++o) runs.push_back({s.first[o], s.first[o + 1] - s.first[o]});
-  std::vector<vec3> padded = s.positions;
-  padded.push_back(vec3(0.0f));
-  const ShadowRayTracer tracer(padded.data(), s.positions.size(), s.triangles.data(), s.triangles.size(), {},
-                               BvhQuality::low, runs);
+  const PlacedTracer placed(s);
+  const ShadowRayTracer& tracer = *placed.tracer;
   ASSERT_EQ(tracer.planar_occluders(), 1u);
-  std::vector<uint8_t> in_bvh;
-  for (const TriangleGroup& r : runs) in_bvh.push_back(!tracer.in_planar_bvh(r.first));
-  std::vector<OwnBall> balls = own_balls(s.positions, s.triangles, s.first, s.clearance, in_bvh);
+  std::vector<OwnBall> balls = placed.balls;
   size_t inner = 0;
   for (size_t o = 0; o < centres.size(); ++o) {
     bool convex = s.clearance[o] >= 0.0f;

@@ -64,16 +64,10 @@ TEST(OwnBall, RaysStartedPastTheirBallFindWhatTheyFoundFromTheStart) {
   }
   s.add(make_rectangle(), glm::rotate(glm::scale(glm::translate(mat4(1.0f), vec3(0.0f, -1.05f, -14.0f)), vec3(40.0f)),
                                       -glm::half_pi<float>(), vec3(1.0f, 0.0f, 0.0f)));
-  std::vector<TriangleGroup> objects;
-  for (size_t o = 0; o + 1 < s.first.size(); ++o) objects.push_back({s.first[o], s.first[o + 1] - s.first[o]});
-  std::vector<vec3> padded = s.positions;
-  padded.push_back(vec3(0.0f));
-  const ShadowRayTracer tracer(padded.data(), s.positions.size(), s.triangles.data(), s.triangles.size(), {},
-                               BvhQuality::low, objects);
+  const PlacedTracer placed(s);
+  const ShadowRayTracer& tracer = *placed.tracer;
   ASSERT_EQ(tracer.planar_occluders(), 1u);
-  std::vector<uint8_t> in_bvh;
-  for (const TriangleGroup& o : objects) in_bvh.push_back(!tracer.in_planar_bvh(o.first));
-  const std::vector<OwnBall> balls = own_balls(s.positions, s.triangles, s.first, s.clearance, in_bvh);
+  const std::vector<OwnBall>& balls = placed.balls;
 
   // Rays from random points of random faces toward random lights above or beyond a neighbour
   // (some from behind their face, some grazing it, some to a light at infinity).
