@@ -73,6 +73,7 @@ add_library(lumen_core STATIC
   cpp/lumen/mesh.cpp
   cpp/lumen/mesh_topology.cpp
   cpp/lumen/parallel.cpp
+  cpp/lumen/pixel_buffer.cpp
   cpp/lumen/planar_occluders.cpp
   cpp/lumen/obj_loader.cpp
   cpp/lumen/own_ball.cpp

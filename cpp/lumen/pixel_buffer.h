@@ -1,5 +1,5 @@
-// An image's floats, which the renderer allocates without filling them first, and the rows it
-// writes into them.
+// An image's floats, which the renderer allocates without filling them first and keeps for the
+// next frame once freed, and the rows it writes into them.
 #pragma once
 #include <algorithm>
 #include <cstddef>
@@ -20,6 +20,19 @@ namespace lumen {
 // Its memory starts on a cache line (kPixelAlignment), as do a frame's tile rows at 1 spp: they
 // are written whole, past the caches (shading.cpp's resolve).
 inline constexpr size_t kPixelAlignment = 64;
+
+// Frame-sized blocks (kRecycledPixelBytes and up) come from allocate_pixels(): it hands back a
+// block of the same size that free_pixels() kept (at most kKeptPixelBlocks of them), so that a
+// caller who keeps the last image while the next one renders (`img = render(scene)` in a loop)
+// does not pay for fresh memory on every frame. malloc returns such a block to the system when
+// it is freed, and the next frame's 12 MB at 1024² then faults in page by page: 8.3 against
+// 5.9 ms per frame on the bench's 11k-triangle scene. A request of another size first frees the
+// kept blocks (no frame of that size could use them).
+inline constexpr size_t kRecycledPixelBytes = size_t(1) << 20;
+inline constexpr int kKeptPixelBlocks = 2;
+void* allocate_pixels(size_t bytes);
+void free_pixels(void* block, size_t bytes);
+size_t kept_pixel_bytes();  // the bytes free_pixels() holds for the next frame
 template <class T>
 struct UninitialisedAllocator : std::allocator<T> {
   template <class U>
@@ -30,9 +43,10 @@ struct UninitialisedAllocator : std::allocator<T> {
   template <class U>
   UninitialisedAllocator(const UninitialisedAllocator<U>&) {}
   T* allocate(size_t n) {
-    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(kPixelAlignment)));
+    if (n > std::numeric_limits<size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
+    return static_cast<T*>(allocate_pixels(n * sizeof(T)));
   }
-  void deallocate(T* p, size_t n) { ::operator delete(p, n * sizeof(T), std::align_val_t(kPixelAlignment)); }
+  void deallocate(T* p, size_t n) { free_pixels(p, n * sizeof(T)); }
   template <class U, class... Args>
   void construct(U* p, Args&&... args) {
     if constexpr (sizeof...(Args) == 0) ::new (static_cast<void*>(p)) U;

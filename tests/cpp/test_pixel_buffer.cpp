@@ -65,3 +65,33 @@ TEST(PixelBuffer, AStreamedRowIsWrittenAsACopiedOne) {
     }
   }
 }
+
+// A freed frame's block is handed to the next frame of its size, and only to it: a frame of
+// another size frees what was kept. (The count is process-wide; the test starts it from empty.)
+TEST(PixelBuffer, AFreedFrameIsKeptForTheNextOfItsSize) {
+  const size_t frame = size_t(1024) * 1024 * 3, other = size_t(512) * 512 * 3;
+  { PixelBuffer drain(other + 1); }
+  { PixelBuffer drain(other); }  // (frees the block of other + 1; keeps this one)
+  { PixelBuffer drain(frame); }  // (frees the other; keeps this one)
+  const float* first = nullptr;
+  {
+    PixelBuffer a(frame);
+    first = a.data();
+    a[frame - 1] = 1.0f;
+  }
+  EXPECT_EQ(kept_pixel_bytes(), frame * sizeof(float));
+  {
+    PixelBuffer b(frame);  // the block a freed
+    EXPECT_EQ(b.data(), first);
+    EXPECT_EQ(kept_pixel_bytes(), 0u);
+    PixelBuffer c(frame), d(frame), e(frame);  // three alive, then freed: two kept
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(e.data()) % kPixelAlignment, 0u);
+  }
+  EXPECT_EQ(kept_pixel_bytes(), 2 * frame * sizeof(float));
+  {
+    PixelBuffer small(other);  // another size: the kept frames are freed
+    EXPECT_EQ(kept_pixel_bytes(), 0u);
+    PixelBuffer tiny(1000);  // below kRecycledPixelBytes: never kept
+  }
+  EXPECT_EQ(kept_pixel_bytes(), other * sizeof(float));
+}

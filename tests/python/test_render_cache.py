@@ -170,3 +170,19 @@ def test_the_spheres_rays_start_past_their_own_ball():
         if cornell["own_balls"]:
             break
     assert cornell["own_balls"] == 2 and cornell["rays_past_own_ball"] > 0
+
+
+def test_a_kept_image_is_never_the_buffer_of_the_next():
+    # a freed frame's memory serves the next frame of its size (pixel_buffer.h): never one that
+    # is still alive, and every pixel of the reused one is written again
+    sc = lumen_cpp.load_scene(scene())
+    size = {"width": 512, "height": 512}  # (3 MB: frame-sized)
+    first = lumen_cpp.render(sc, **size)
+    kept = first.copy()
+    others = [lumen_cpp.render(sc, shading=m, **size) for m in ("flat", "gouraud", "flat")]
+    assert np.array_equal(first, kept)
+    assert not np.array_equal(others[0], kept)
+    assert len({a.ctypes.data for a in [first, *others]}) == 4
+    del first, others  # (their blocks hold flat and Gouraud images)
+    for _ in range(3):
+        assert np.array_equal(lumen_cpp.render(sc, **size), kept)
