@@ -33,7 +33,7 @@ void parallel_for(size_t count, int threads, Fn&& fn) {
           const int t = tbb::this_task_arena::current_thread_index();
           for (size_t i = r.begin(); i != r.end(); ++i) fn(i, t);
         },
-        tbb::simple_partitioner());
+        tbb::auto_partitioner());
   });
 }
 

@@ -439,13 +439,14 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   for (size_t t = 0; t < frame_tiles; ++t)
     if (!part || part->in_probe(t) != part->rest) tile_list.push_back(t);
   const size_t tiles = tile_list.size(), done_before = part && part->rest ? frame_tiles - tiles : 0;
-  std::atomic<size_t> done{0};
-  std::atomic<bool> stop{false};
+  alignas(64) std::atomic<bool> stop{false};  // (read at every tile: on a line no tile writes)
   const int workers = int(std::min(size_t(threads), std::max<size_t>(tiles, 1)));  // (none idle on small frames)
-  // Each worker's sums, on a cache line of its own (shared counters cost the tiles 1%).
+  // Each worker's sums and tiles done, on a cache line of its own (shared counters cost the
+  // tiles 1%).
   struct alignas(64) WorkerSums {
     int64_t raster_ns = 0, shade_ns = 0;
     size_t rays = 0;
+    std::atomic<size_t> tiles{0};  // (written by its worker, read by the progress)
   };
   std::vector<WorkerSums> sums(static_cast<size_t>(workers));
   if (cache->visibility.size() < size_t(workers)) cache->visibility.resize(size_t(workers));
@@ -478,7 +479,9 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     reported = now;
     bool go_on = false;
     try {
-      go_on = progress(double(done_before + done) / double(frame_tiles));
+      size_t done = done_before;
+      for (const WorkerSums& sum : sums) done += sum.tiles.load(std::memory_order_relaxed);
+      go_on = progress(double(done) / double(frame_tiles));
     } catch (...) {  // (Ctrl-C from Python, or the callback's own error: the others stop too)
       stop = true;
       throw;
@@ -505,7 +508,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
       auto c = Clock::now();
       sum.raster_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
       sum.shade_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(c - b).count();
-      ++done;
+      sum.tiles.store(sum.tiles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
       poll();
     });
   } catch (const Stopped&) {
