@@ -414,6 +414,19 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
   return run_count;
 }
 
+// to[0, n) = from[0, n), in SIMD groups, the last one masked: most runs are a few samples long,
+// and std::copy_n's call to memmove took 2% of the 11k-triangle frame.
+static void copy_indices(const uint32_t* from, uint32_t n, uint32_t* to) {
+  using namespace simd;
+  uint32_t i = 0;
+  for (; i + kWidth <= n; i += kWidth) store(uint32s(from + i, stdx::element_aligned), to + i);
+  if (i == n) return;
+  const auto tail = uint32s([](auto j) { return uint32_t(size_t(j)); }) < n - i;
+  uint32s v;
+  stdx::where(tail, v).copy_from(from + i, stdx::element_aligned);
+  stdx::where(tail, v).copy_to(to + i, stdx::element_aligned);
+}
+
 void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, ReconstructionScratch& sc,
                       SampleBatch (&batches)[3], std::vector<SurfaceSample>& surfaces, size_t& count,
                       bool shadows, LightsInReconstruction* lit, rgb* radiance) {
@@ -490,7 +503,7 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   sc.by_face.resize(sc.face_start[records]);
   sc.fill.assign(sc.face_start.begin(), sc.face_start.end() - 1);
   for (const auto& run : sc.runs) {
-    std::copy_n(visible + run.begin, run.count, sc.by_face.data() + sc.fill[run.record]);
+    copy_indices(visible + run.begin, run.count, sc.by_face.data() + sc.fill[run.record]);
     sc.fill[run.record] += run.count;
   }
   for (size_t m = 0; m < 3; ++m) {
