@@ -414,6 +414,13 @@ static uint32_t find_runs(const TileVisibility& vis, ReconstructionScratch& sc) 
   return run_count;
 }
 
+// Whether the faces a frame's runs read (their raster triangles, indices, objects and vertices:
+// ~64 bytes a triangle) outgrow the caches: then they are fetched a few runs ahead. That took the
+// 1M-triangle frame from 35.2 to 32.8 ms, but the 99k-triangle one, whose 6 MB of faces stay in
+// the last-level cache (32 MB here), from 9.27 to 9.67 ms. (sysconf's size of that cache is not
+// to be trusted under a hypervisor: it said 384 MB here.)
+static bool faces_outgrow_the_caches(const ViewGeometry& g) { return g.triangles.size() > (size_t(1) << 18); }
+
 // to[0, n) = from[0, n), in SIMD groups, the last one masked: most runs are a few samples long,
 // and std::copy_n's call to memmove took 2% of the 11k-triangle frame.
 static void copy_indices(const uint32_t* from, uint32_t n, uint32_t* to) {
@@ -454,15 +461,16 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   sc.runs.resize(run_count);
   size_t simd_runs = 0;
   const ViewGeometry& g = *f.geometry;
+  const bool fetch_ahead = faces_outgrow_the_caches(g);
   FaceData face;
   for (uint32_t i = 0; i < run_count; ++i) {
-    if (i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
-    if (i + 12 < run_count) {
+    if (fetch_ahead && i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
+    if (fetch_ahead && i + 12 < run_count) {
       const uint32_t t = f.raster->triangle(run_id[i + 12]).triangle;
       __builtin_prefetch(&g.triangles[t]);
       __builtin_prefetch(&g.triangle_object[t]);
     }
-    if (i + 6 < run_count) {
+    if (fetch_ahead && i + 6 < run_count) {
       const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 6]).triangle];
       for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
     }
