@@ -6,6 +6,7 @@
 
 #include "light_group.h"
 #include "ray_offset.h"
+#include "scene_loader.h"
 #include "shading.h"
 #include "simd.h"
 
@@ -170,10 +171,20 @@ LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecor
   using uint32s = uint32s_for<floats>;
   using mask = typename floats::mask_type;
   ReconstructedGroup<floats> r;
-  const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
   const uint32s k([&](auto j) { return sample_of[size_t(j) < lanes ? size_t(j) : 0]; });
   r.sample = k;
-  const doubles x([&](auto j) { return sx[k[j]]; }), y([&](auto j) { return sy[k[j]]; });
+  doubles x, y;
+  static_assert(kMaxImageSide * kSubpixelScale < (1 << 24), "a pixel centre's fixed-point position is exact in float");
+  if (vis.spp == 1) {  // pixel centres, from the samples' row and column (exact in float), not fetched
+    const floats index = stdx::static_simd_cast<floats>(k), width = float(vis.width());
+    const floats row = stdx::floor((index + 0.5f) * (1.0f / width)), column = index - row * width;
+    constexpr float kScale = float(kSubpixelScale), kCentre = float(kSubpixelScale / 2);
+    x = stdx::static_simd_cast<doubles>((column + float(vis.range.x0)) * kScale + kCentre);
+    y = stdx::static_simd_cast<doubles>((row + float(vis.range.y0)) * kScale + kCentre);
+  } else {
+    const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
+    x = doubles([&](auto j) { return sx[k[j]]; }), y = doubles([&](auto j) { return sy[k[j]]; });
+  }
   // surface_barycentrics()
   const doubles w0 = (F.a[0] * x + F.b[0] * y + F.c[0]) * F.inv_w[0];
   const doubles w1 = (F.a[1] * x + F.b[1] * y + F.c[1]) * F.inv_w[1];
