@@ -26,6 +26,12 @@ void RasterSetup::build(const ViewGeometry& g, int width, int height, int thread
   tiles_y_ = (height + tile_px_ - 1) / tile_px_;
   // A chunk holds at most 2^16 raster triangles; an input triangle yields at most 7 pieces.
   const size_t per_chunk = (size_t(1) << kChunkBits) / 8;
+  snapped_.resize(g.clip.size());
+  constexpr size_t kVerticesPerItem = size_t(1) << 14;
+  parallel_for((snapped_.size() + kVerticesPerItem - 1) / kVerticesPerItem, threads, [&](size_t i, int) {
+    const size_t end = std::min(snapped_.size(), (i + 1) * kVerticesPerItem);
+    for (size_t v = i * kVerticesPerItem; v < end; ++v) snapped_[v] = snap(g.clip[v]);
+  });
   size_t n = g.triangles.size();
   chunks_.resize((n + per_chunk - 1) / per_chunk);
   parallel_for(chunks_.size(), threads, [&](size_t c, int) {
@@ -63,18 +69,20 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
     const uvec3 tri = g.triangles[t];
     const uint32_t o = g.triangle_object[t];
     if (o < hides.size() && hides[o] && faces_away(g, tri)) continue;  // back-face culling
-    ClipVertex v[3] = {{g.clip[tri.x], {1, 0, 0}}, {g.clip[tri.y], {0, 1, 0}}, {g.clip[tri.z], {0, 0, 1}}};
-    unsigned c0 = clip_outcode(v[0].clip), c1 = clip_outcode(v[1].clip), c2 = clip_outcode(v[2].clip);
+    const SnappedVertex s[3] = {snapped_[tri.x], snapped_[tri.y], snapped_[tri.z]};
+    const unsigned c0 = s[0].outcode & ~kUnsnapped, c1 = s[1].outcode & ~kUnsnapped, c2 = s[2].outcode & ~kUnsnapped;
     if (c0 & c1 & c2) continue;  // wholly outside one plane
     if ((c0 | c1 | c2) == 0) {   // wholly inside: the common case, no clipping
-      emit(v, uint32_t(t), false, out);
+      static constexpr vec3 kCorners[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+      if (((s[0].outcode | s[1].outcode | s[2].outcode) & kUnsnapped) == 0) emit(s, kCorners, uint32_t(t), false, out);
       continue;
     }
+    const ClipVertex v[3] = {{g.clip[tri.x], {1, 0, 0}}, {g.clip[tri.y], {0, 1, 0}}, {g.clip[tri.z], {0, 0, 1}}};
     ClipVertex poly[kMaxClippedVertices];
     int m = clip_polygon_homogeneous(v, 3, poly);
     for (int k = 1; k + 1 < m; ++k) {  // a fan over the convex clipped polygon
       ClipVertex piece[3] = {poly[0], poly[k], poly[k + 1]};
-      emit(piece, uint32_t(t), true, out);
+      emit(piece, uint32_t(t), out);
     }
   }
   // Counting sort of the (tile, triangle) pairs by tile; stable, so each bin keeps submission order.
@@ -87,22 +95,36 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
     out.binned[out.bin_fill[out.pending_tile[k]]++] = out.pending_id[k];
 }
 
-void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const {
-  RasterTriangle r;
+RasterSetup::SnappedVertex RasterSetup::snap(const vec4& c) const {
+  SnappedVertex s{0, 0, 0.0f, clip_outcode(c) | kUnsnapped};
+  if (!(c.w > 0.0f)) return s;  // (behind the eye: such a vertex reaches the divide only in degenerate input)
+  s.inv_w = 1.0f / c.w;
+  // NDC [-1, 1] → pixels [0, width] x [0, height], row 0 at the top.
+  const double sx = (0.5 + 0.5 * double(c.x) * s.inv_w) * width_;
+  const double sy = (0.5 - 0.5 * double(c.y) * s.inv_w) * height_;
+  if (!std::isfinite(sx) || !std::isfinite(sy)) return s;
+  s.x = int32_t(std::lround(sx * kSubpixelScale));
+  s.y = int32_t(std::lround(sy * kSubpixelScale));
+  s.outcode &= ~kUnsnapped;
+  return s;
+}
+
+void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const {
+  SnappedVertex s[3];
   vec3 bary[3];
   for (int k = 0; k < 3; ++k) {
-    const vec4& c = v[k].clip;
-    if (!(c.w > 0.0f)) return;  // only possible for degenerate input after near clipping
-    float inv_w = 1.0f / c.w;
-    // NDC [-1, 1] → pixels [0, width] x [0, height], row 0 at the top.
-    double sx = (0.5 + 0.5 * double(c.x) * inv_w) * width_;
-    double sy = (0.5 - 0.5 * double(c.y) * inv_w) * height_;
-    if (!std::isfinite(sx) || !std::isfinite(sy)) return;
-    r.x[k] = int32_t(std::lround(sx * kSubpixelScale));
-    r.y[k] = int32_t(std::lround(sy * kSubpixelScale));
-    r.inv_w[k] = inv_w;
+    s[k] = snap(v[k].clip);
+    if (s[k].outcode & kUnsnapped) return;
     bary[k] = v[k].bary;
   }
+  emit(s, bary, triangle, true, out);
+}
+
+void RasterSetup::emit(const SnappedVertex* s, const vec3* corner_bary, uint32_t triangle, bool clipped,
+                       Chunk& out) const {
+  RasterTriangle r;
+  vec3 bary[3];
+  for (int k = 0; k < 3; ++k) r.x[k] = s[k].x, r.y[k] = s[k].y, r.inv_w[k] = s[k].inv_w, bary[k] = corner_bary[k];
   int64_t area2 = edge_function(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]);
   if (area2 == 0) return;  // degenerate on the sub-pixel grid: covers no sample
   if (area2 < 0) {         // seen from behind: reorder to positive orientation

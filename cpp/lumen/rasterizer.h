@@ -110,10 +110,23 @@ class RasterSetup {
     std::vector<uint32_t> pending_tile, pending_id;  // (tile, triangle) pairs before sorting
     std::vector<uint32_t> bin_fill;                  // the sort's next free place in each bin
   };
+  // A vertex divided by w and snapped to the grid, with its outcode (clipping.h), and kUnsnapped
+  // in it where w <= 0 or the position is not finite on screen.
+  struct SnappedVertex {
+    int32_t x, y;
+    float inv_w;
+    uint32_t outcode;
+  };
+  static constexpr uint32_t kUnsnapped = 1u << 6;
+  SnappedVertex snap(const vec4& clip) const;
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
-  void emit(const ClipVertex* v, uint32_t triangle, bool clipped, Chunk& out) const;
+  void emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const;  // a clipped piece
+  void emit(const SnappedVertex* v, const vec3* bary, uint32_t triangle, bool clipped, Chunk& out) const;
 
   int width_ = 0, height_ = 0, tile_px_ = kTileSize, tiles_x_ = 0, tiles_y_ = 0;
+  // The frame's vertices snapped once, not at each of their triangles (~6 a vertex in a closed
+  // mesh): the 1M-triangle set-up took 18.6 thread-ms with each triangle dividing its own.
+  std::vector<SnappedVertex> snapped_;
   std::vector<Chunk> chunks_;
 };
 
