@@ -18,9 +18,10 @@ static inline int64_t fill_bias(int32_t ax, int32_t ay, int32_t bx, int32_t by) 
   return inclusive ? 0 : -1;
 }
 
-void RasterSetup::build(const ViewGeometry& g, int width, int height, int threads, int tile_px) {
+void RasterSetup::build(const ViewGeometry& g, int width, int height, int threads, int tile_px, bool centred_samples) {
   width_ = width;
   height_ = height;
+  centred_samples_ = centred_samples;
   tile_px_ = std::max(1, tile_px);
   tiles_x_ = (width + tile_px_ - 1) / tile_px_;
   tiles_y_ = (height + tile_px_ - 1) / tile_px_;
@@ -134,11 +135,17 @@ void RasterSetup::emit(const SnappedVertex* s, const vec3* corner_bary, uint32_t
     std::swap(bary[1], bary[2]);
   }
   // Pixels whose samples can lie inside: every sample of pixel p is in [p, p + 1).
-  int x0 = std::max(0, std::min({r.x[0], r.x[1], r.x[2]}) >> kSubpixelBits);
-  int y0 = std::max(0, std::min({r.y[0], r.y[1], r.y[2]}) >> kSubpixelBits);
-  int x1 = std::min(width_ - 1, std::max({r.x[0], r.x[1], r.x[2]}) >> kSubpixelBits);
-  int y1 = std::min(height_ - 1, std::max({r.y[0], r.y[1], r.y[2]}) >> kSubpixelBits);
+  const int32_t xl = std::min({r.x[0], r.x[1], r.x[2]}), xh = std::max({r.x[0], r.x[1], r.x[2]});
+  const int32_t yl = std::min({r.y[0], r.y[1], r.y[2]}), yh = std::max({r.y[0], r.y[1], r.y[2]});
+  int x0 = std::max(0, xl >> kSubpixelBits), y0 = std::max(0, yl >> kSubpixelBits);
+  int x1 = std::min(width_ - 1, xh >> kSubpixelBits), y1 = std::min(height_ - 1, yh >> kSubpixelBits);
   if (x0 > x1 || y0 > y1) return;
+  // The pixel centres p + 1/2 whose x (or y) lies within the box, edges included: none, none inside.
+  constexpr int32_t kHalf = kSubpixelScale / 2;
+  const auto holds_a_centre = [](int32_t lo, int32_t hi) {
+    return (hi - kHalf) >> kSubpixelBits >= (lo - kHalf + kSubpixelScale - 1) >> kSubpixelBits;
+  };
+  if (centred_samples_ && !(holds_a_centre(xl, xh) && holds_a_centre(yl, yh))) return;
   r.triangle = triangle;
   r.clipped = area2 < 0 ? kSwappedVertices : kNoTriangle;
   if (clipped) {

@@ -62,8 +62,11 @@ class RasterSetup {
   RasterSetup(const ViewGeometry& g, int width, int height, int threads) { build(g, width, height, threads); }
   RasterSetup() = default;
   // The same, into this set-up's buffers (kept from the last frame: no allocation where they fit),
-  // with tiles of tile_px² pixels.
-  void build(const ViewGeometry& g, int width, int height, int threads, int tile_px = kTileSize);
+  // with tiles of tile_px² pixels. centred_samples: every sample is its pixel's centre (one a
+  // pixel), so that a triangle whose box holds no centre is dropped (10% of those a 1M-triangle
+  // frame keeps).
+  void build(const ViewGeometry& g, int width, int height, int threads, int tile_px = kTileSize,
+             bool centred_samples = false);
 
   int tiles_x() const { return tiles_x_; }
   int tiles_y() const { return tiles_y_; }
@@ -124,6 +127,7 @@ class RasterSetup {
   void emit(const SnappedVertex* v, const vec3* bary, uint32_t triangle, bool clipped, Chunk& out) const;
 
   int width_ = 0, height_ = 0, tile_px_ = kTileSize, tiles_x_ = 0, tiles_y_ = 0;
+  bool centred_samples_ = false;
   // The frame's vertices snapped once, not at each of their triangles (~6 a vertex in a closed
   // mesh): the 1M-triangle set-up took 18.6 thread-ms with each triangle dividing its own.
   std::vector<SnappedVertex> snapped_;

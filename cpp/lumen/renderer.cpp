@@ -49,7 +49,7 @@ struct RenderCache {
     }
   } geometry_source;
   bool geometry_valid = false;
-  std::array<int, 3> setup_source{0, 0, 0};  // width, height, tile_px of `raster` (0: none)
+  std::array<int, 4> setup_source{0, 0, 0, 0};  // width, height, tile_px, centred samples of `raster` (0: none)
   // The budget's footprints of the objects on screen (error_budget.h), for the geometry and the
   // frame they were measured in (a probe, its rest and the frame: once).
   std::vector<ScreenFootprint> footprints;
@@ -290,7 +290,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
     run_vertex_stage(objects, xf, threads, geometry);
     cache->geometry_source = std::move(inputs);
     cache->geometry_valid = true;
-    cache->setup_source = {0, 0, 0};
+    cache->setup_source = {0, 0, 0, 0};
     cache->footprint_source = {0.0f, 0.0f, 0.0f};
     stats.geometry_built = true;
   }
@@ -300,9 +300,9 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   // Clipping, set-up and binning.
   t0 = Clock::now();
   RasterSetup& raster = cache->raster;
-  const std::array<int, 3> setup{rs.width, rs.height, rs.tile_px > 0 ? rs.tile_px : frame_tile_px(rs.spp)};
+  const std::array<int, 4> setup{rs.width, rs.height, rs.tile_px > 0 ? rs.tile_px : frame_tile_px(rs.spp), rs.spp == 1};
   if (cache->setup_source != setup) {
-    raster.build(geometry, setup[0], setup[1], threads, setup[2]);
+    raster.build(geometry, setup[0], setup[1], threads, setup[2], setup[3] != 0);
     cache->setup_source = setup;
     stats.setup_built = true;
   }
@@ -715,7 +715,7 @@ static void forget_geometry(const Scene& scene) {
   std::unique_lock<std::mutex> lock;
   const std::shared_ptr<RenderCache> cache = acquire_cache(scene, lock);  // (busy: another's, fresh)
   cache->geometry_valid = false;
-  cache->setup_source = {0, 0, 0};
+  cache->setup_source = {0, 0, 0, 0};
 }
 
 Image render(const Scene& scene, RenderStats* stats, const ProgressFn& progress) {

@@ -771,6 +771,50 @@ TEST(Rasterizer, DeterministicAcrossThreadCounts) {
   }
 }
 
+// At one sample a pixel, a set-up told that the samples are the pixels' centres drops the
+// triangles whose box holds no centre, and nothing else changes: 20,000 random triangles of up to
+// two pixels, a third of them with vertices on the centres' rows and columns (their edges and
+// corners through the samples, where the fill rule decides).
+TEST(Rasterizer, TrianglesBetweenThePixelCentresAreDroppedAtOneSample) {
+  const int W = 64, H = 48;
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> px(-1.0, W + 1.0), py(-1.0, H + 1.0), d(-2.0, 2.0);
+  std::uniform_int_distribution<int> cx(0, W - 1), cy(0, H - 1), step(-2, 2);
+  std::vector<vec4> clip;
+  std::vector<uvec3> tris;
+  for (uint32_t i = 0; i < 20000; ++i) {
+    if (i % 3 == 0) {  // on the centres' lines
+      const int x = cx(rng), y = cy(rng);
+      for (int k = 0; k < 3; ++k) clip.push_back(at_pixel(x + 0.5 + 0.5 * step(rng), y + 0.5 + 0.5 * step(rng), W, H));
+    } else {
+      const double x = px(rng), y = py(rng);
+      for (int k = 0; k < 3; ++k) clip.push_back(at_pixel(x + 0.5 * d(rng), y + 0.5 * d(rng), W, H, 1.0f + 0.1f * float(k)));
+    }
+    tris.push_back({3 * i, 3 * i + 1, 3 * i + 2});
+  }
+  const ViewGeometry g = make_geometry(clip, tris);
+  RasterSetup all, centred;
+  all.build(g, W, H, 2);
+  centred.build(g, W, H, 2, kTileSize, true);
+  EXPECT_LT(centred.triangle_count(), all.triangle_count() * 9 / 10) << all.triangle_count();
+  EXPECT_GT(centred.triangle_count(), all.triangle_count() / 4);
+  TileVisibility a, c;
+  size_t covered = 0;
+  for (size_t t = 0; t < all.tile_count(); ++t) {
+    rasterize_tile(all, t, 1, 0, a);
+    rasterize_tile(centred, t, 1, 0, c);
+    ASSERT_EQ(a.samples(), c.samples());
+    for (size_t k = 0; k < a.samples(); ++k) {
+      const uint32_t ta = a.id[k] == kNoTriangle ? kNoTriangle : all.triangle(a.id[k]).triangle;
+      const uint32_t tc = c.id[k] == kNoTriangle ? kNoTriangle : centred.triangle(c.id[k]).triangle;
+      ASSERT_EQ(ta, tc) << "tile " << t << " sample " << k;
+      ASSERT_EQ(std::memcmp(&a.depth[k], &c.depth[k], sizeof(float)), 0);
+      covered += ta != kNoTriangle;
+    }
+  }
+  EXPECT_GT(covered, size_t(W) * H / 2);
+}
+
 // --- back-face culling ------------------------------------------------------------------------
 
 // Solids seen from outside, from 24 random eyes: culling their back faces removes about half the
