@@ -231,25 +231,23 @@ void rasterize_tile(const RasterSetup& setup, size_t tile, int spp, uint64_t see
     int by0 = std::max(r.y0, std::min({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
     int bx1 = std::min(r.x1 - 1, std::max({t.x[0], t.x[1], t.x[2]}) >> kSubpixelBits) - r.x0;
     int by1 = std::min(r.y1 - 1, std::max({t.y[0], t.y[1], t.y[2]}) >> kSubpixelBits) - r.y0;
-    // Whether no sample of the tile's pixels [x0, x1] x [y0, y1] can be inside: some edge is
-    // negative (with its bias) over the whole rectangle they lie in, at its largest corner. Exact,
-    // as the edge functions are: a triangle binned by its box, or a row of it, that misses them.
-    auto misses = [&](int x0, int x1, int y0, int y1) {
-      const double xl = double((r.x0 + x0) * kSubpixelScale), xh = double((r.x0 + x1 + 1) * kSubpixelScale - 1);
-      const double yl = double((r.y0 + y0) * kSubpixelScale), yh = double((r.y0 + y1 + 1) * kSubpixelScale - 1);
-      bool miss = false;  // (without a branch: on small triangles each would go either way)
-      for (int k = 0; k < 3; ++k)
-        miss |= a[k] * (a[k] > 0.0 ? xh : xl) + b[k] * (b[k] > 0.0 ? yh : yl) + c[k] + bias[k] < 0.0;
-      return miss;
-    };
-    if (misses(bx0, bx1, by0, by1)) return;
+    // No sample of the box's pixels in the tile can be inside where some edge is negative (with
+    // its bias) over the whole rectangle they lie in, at its largest corner. Exact, as the edge
+    // functions are: a triangle binned by its box that misses them. (Not asked again of each
+    // row: its branch, either way on small triangles, cost more than the rows it saved, 14.1
+    // against 11.8 raster threads' ms at 1M triangles.)
+    const double xl = double((r.x0 + bx0) * kSubpixelScale), xh = double((r.x0 + bx1 + 1) * kSubpixelScale - 1);
+    const double yl = double((r.y0 + by0) * kSubpixelScale), yh = double((r.y0 + by1 + 1) * kSubpixelScale - 1);
+    bool misses = false;  // (without a branch: on small triangles each would go either way)
+    for (int k = 0; k < 3; ++k)
+      misses |= a[k] * (a[k] > 0.0 ? xh : xl) + b[k] * (b[k] > 0.0 ? yh : yl) + c[k] + bias[k] < 0.0;
+    if (misses) return;
     // The inside test e_k + bias_k >= 0 as e_k >= -bias_k (exact: integers).
     const double t0 = -bias[0], t1 = -bias[1], t2 = -bias[2];
     uint32_t* ids = vis.id.data();
     float* depths = vis.depth.data();
     const double *sx = vis.sample_x.data(), *sy = vis.sample_y.data();
     for (int y = by0; y <= by1; ++y) {
-      if (by1 > by0 && misses(bx0, bx1, y, y)) continue;
       // The samples of pixels bx0..bx1 of row y are contiguous: in whole registers (a row of a
       // small triangle is shorter than one), those past the row's end left as they are.
       const size_t k0 = (size_t(y) * w + size_t(bx0)) * spp, k1 = (size_t(y) * w + size_t(bx1) + 1) * spp;
