@@ -2,7 +2,8 @@
 // alive between calls: a std::thread took 12-80 µs to start on the development machine, a kept
 // arena's loop 1 µs, and a small frame runs several loops. Which thread runs an item never
 // changes the result: items write disjoint outputs. The first exception thrown by an item is
-// rethrown (the other items may or may not have run).
+// rethrown (the other items may or may not have run). Items go to the threads in ranges, as
+// TBB's auto partitioner splits them (a task each cost a frame of 1024 tiles 2%).
 #pragma once
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -98,7 +98,7 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
 
 RasterSetup::SnappedVertex RasterSetup::snap(const vec4& c) const {
   SnappedVertex s{0, 0, 0.0f, clip_outcode(c) | kUnsnapped};
-  if (!(c.w > 0.0f)) return s;  // (behind the eye: such a vertex reaches the divide only in degenerate input)
+  if (!(c.w > 0.0f)) return s;  // (behind the eye: its triangles are clipped first, or dropped)
   s.inv_w = 1.0f / c.w;
   // NDC [-1, 1] → pixels [0, width] x [0, height], row 0 at the top.
   const double sx = (0.5 + 0.5 * double(c.x) * s.inv_w) * width_;
@@ -121,11 +121,11 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const
   emit(s, bary, triangle, true, out);
 }
 
-void RasterSetup::emit(const SnappedVertex* s, const vec3* corner_bary, uint32_t triangle, bool clipped,
+void RasterSetup::emit(const SnappedVertex* s, const vec3* vertex_bary, uint32_t triangle, bool clipped,
                        Chunk& out) const {
   RasterTriangle r;
   vec3 bary[3];
-  for (int k = 0; k < 3; ++k) r.x[k] = s[k].x, r.y[k] = s[k].y, r.inv_w[k] = s[k].inv_w, bary[k] = corner_bary[k];
+  for (int k = 0; k < 3; ++k) r.x[k] = s[k].x, r.y[k] = s[k].y, r.inv_w[k] = s[k].inv_w, bary[k] = vertex_bary[k];
   int64_t area2 = edge_function(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]);
   if (area2 == 0) return;  // degenerate on the sub-pixel grid: covers no sample
   if (area2 < 0) {         // seen from behind: reorder to positive orientation

@@ -124,7 +124,8 @@ class RasterSetup {
   SnappedVertex snap(const vec4& clip) const;
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
   void emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const;  // a clipped piece
-  void emit(const SnappedVertex* v, const vec3* bary, uint32_t triangle, bool clipped, Chunk& out) const;
+  // (vertex_bary: each vertex's barycentrics in the original triangle)
+  void emit(const SnappedVertex* s, const vec3* vertex_bary, uint32_t triangle, bool clipped, Chunk& out) const;
 
   int width_ = 0, height_ = 0, tile_px_ = kTileSize, tiles_x_ = 0, tiles_y_ = 0;
   bool centred_samples_ = false;
