@@ -123,22 +123,15 @@ void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const
 
 void RasterSetup::emit(const SnappedVertex* s, const vec3* vertex_bary, uint32_t triangle, bool clipped,
                        Chunk& out) const {
-  RasterTriangle r;
-  vec3 bary[3];
-  for (int k = 0; k < 3; ++k) r.x[k] = s[k].x, r.y[k] = s[k].y, r.inv_w[k] = s[k].inv_w, bary[k] = vertex_bary[k];
-  int64_t area2 = edge_function(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]);
+  const int64_t area2 = edge_function(s[0].x, s[0].y, s[1].x, s[1].y, s[2].x, s[2].y);
   if (area2 == 0) return;  // degenerate on the sub-pixel grid: covers no sample
-  if (area2 < 0) {         // seen from behind: reorder to positive orientation
-    std::swap(r.x[1], r.x[2]);
-    std::swap(r.y[1], r.y[2]);
-    std::swap(r.inv_w[1], r.inv_w[2]);
-    std::swap(bary[1], bary[2]);
-  }
+  // Its vertices in positive orientation: 0, 2, 1 where it is seen from behind.
+  const int v1 = area2 < 0 ? 2 : 1, v2 = area2 < 0 ? 1 : 2;
   // Pixels whose samples can lie inside: every sample of pixel p is in [p, p + 1).
-  const int32_t xl = std::min({r.x[0], r.x[1], r.x[2]}), xh = std::max({r.x[0], r.x[1], r.x[2]});
-  const int32_t yl = std::min({r.y[0], r.y[1], r.y[2]}), yh = std::max({r.y[0], r.y[1], r.y[2]});
-  int x0 = std::max(0, xl >> kSubpixelBits), y0 = std::max(0, yl >> kSubpixelBits);
-  int x1 = std::min(width_ - 1, xh >> kSubpixelBits), y1 = std::min(height_ - 1, yh >> kSubpixelBits);
+  const int32_t xl = std::min({s[0].x, s[1].x, s[2].x}), xh = std::max({s[0].x, s[1].x, s[2].x});
+  const int32_t yl = std::min({s[0].y, s[1].y, s[2].y}), yh = std::max({s[0].y, s[1].y, s[2].y});
+  const int x0 = std::max(0, xl >> kSubpixelBits), y0 = std::max(0, yl >> kSubpixelBits);
+  const int x1 = std::min(width_ - 1, xh >> kSubpixelBits), y1 = std::min(height_ - 1, yh >> kSubpixelBits);
   if (x0 > x1 || y0 > y1) return;
   // The pixel centres p + 1/2 whose x (or y) lies within the box, edges included: none, none inside.
   constexpr int32_t kHalf = kSubpixelScale / 2;
@@ -146,14 +139,18 @@ void RasterSetup::emit(const SnappedVertex* s, const vec3* vertex_bary, uint32_t
     return (hi - kHalf) >> kSubpixelBits >= (lo - kHalf + kSubpixelScale - 1) >> kSubpixelBits;
   };
   if (centred_samples_ && !(holds_a_centre(xl, xh) && holds_a_centre(yl, yh))) return;
+  // (written in place, field by field: a copy of one built on the stack waited for the stores of
+  // its fields, 4% of the 99k-triangle frame)
+  const uint32_t id = uint32_t(out.triangles.size());
+  RasterTriangle& r = out.triangles.emplace_back();
+  const int order[3] = {0, v1, v2};
+  for (int k = 0; k < 3; ++k) r.x[k] = s[order[k]].x, r.y[k] = s[order[k]].y, r.inv_w[k] = s[order[k]].inv_w;
   r.triangle = triangle;
   r.clipped = area2 < 0 ? kSwappedVertices : kNoTriangle;
   if (clipped) {
     r.clipped = uint32_t(out.clipped.size());
-    out.clipped.push_back({{bary[0], bary[1], bary[2]}});
+    out.clipped.push_back({{vertex_bary[0], vertex_bary[v1], vertex_bary[v2]}});
   }
-  uint32_t id = uint32_t(out.triangles.size());
-  out.triangles.push_back(r);
   // The tiles it touches; tiles of a power of two by shifts, not divisions (which took the set-up
   // of 1M triangles from 15 to 18-19 ms).
   const auto bin = [&](auto tile_of) {
