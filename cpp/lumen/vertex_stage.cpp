@@ -79,6 +79,13 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
   if (any_tangents) g.tangent.assign(nv, vec3(0.0f));
   else g.tangent.clear();
   g.clip.resize(nv);
+  // A mirroring transform reverses the winding; undo it so that counter-clockwise stays front.
+  std::vector<std::pair<const Mesh*, bool>> triangles_from;
+  for (const FrameObject& o : objects)
+    triangles_from.emplace_back(o.mesh, glm::determinant(mat3(t.view_from_world * o.world_from_model)) < 0.0f);
+  // (as last frame's, when the meshes and their windings are: 28 MB of memory traffic at 1M triangles)
+  const bool same_triangles = triangles_from == g.triangles_from && g.triangles.size() == nt;
+  if (!same_triangles) g.triangles_from.clear();  // (until they are written)
   g.triangles.resize(nt);
   g.triangle_object.resize(nt);
   g.object_first_triangle.clear();
@@ -128,9 +135,8 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
         g.tangent[k] = len > 0.0f ? t / len : vec3(0.0f);
       }
     }
-    // A mirroring transform reverses the winding; undo it so that counter-clockwise stays front.
-    const bool mirrored = glm::determinant(mat3(view_from_model)) < 0.0f;
-    for (size_t i = ch.begin; i < std::min(ch.end, m.triangles.size()); ++i) {
+    const bool mirrored = triangles_from[ch.object].second;
+    for (size_t i = ch.begin; i < std::min(ch.end, m.triangles.size()) && !same_triangles; ++i) {
       uvec3 tri = m.triangles[i] + uvec3(uint32_t(ch.first_vertex));
       if (mirrored) std::swap(tri.y, tri.z);
       g.triangles[ch.first_triangle + i] = tri;
@@ -147,6 +153,7 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
     g.object_hides_back_faces.push_back(objects[i].mesh->closed && solid);
   }
   for (size_t c = 0; c < chunks.size(); ++c) g.object_hides_back_faces[chunks[c].object] &= before_near[c];
+  g.triangles_from = std::move(triangles_from);
 }
 
 }  // namespace lumen

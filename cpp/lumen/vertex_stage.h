@@ -3,6 +3,7 @@
 // transpose of view_from_model. All objects are concatenated into one indexed triangle list.
 #pragma once
 #include <map>
+#include <utility>
 #include <vector>
 
 #include "scene.h"
@@ -22,6 +23,9 @@ struct ViewGeometry {
   // Per object: its back faces are hidden this frame (a closed mesh, mesh_topology.h, wholly in
   // front of the near plane, so that the eye is outside it and sees none of its inside).
   std::vector<uint8_t> object_hides_back_faces;
+  // The meshes `triangles` was written from, in order, each with whether its winding was turned
+  // (a mirroring transform): the same next frame, the triangles are kept, not written again.
+  std::vector<std::pair<const Mesh*, bool>> triangles_from;
   size_t vertex_count() const { return clip.size(); }
 };
 

@@ -48,3 +48,38 @@ TEST(VertexStage, ClosedMeshesWhollyBeforeTheNearPlaneHideTheirBackFaces) {
   for (float flat : {0.0f, 1e-9f})
     EXPECT_EQ(hides({{&sphere, glm::scale(I, vec3(1, 1, flat))}}, vec3(0, 0, 6)), std::vector<uint8_t>{0}) << flat;
 }
+
+// A frame whose objects are the same meshes with the same windings as the last one's keeps its
+// triangle list; any other change writes it again: every frame's list is the one a fresh stage
+// writes.
+TEST(VertexStage, TheTrianglesAreKeptOnlyForTheSameMeshesAndWindings) {
+  const Mesh sphere = solid(make_uv_sphere(16)), box = solid(make_box());
+  const mat4 I(1.0f), right = glm::translate(I, vec3(3, 0, 0)), mirror = glm::scale(I, vec3(-1, 1, 1));
+  Camera c;
+  c.eye = vec3(0, 1, 8);
+  const FrameTransforms t{view_from_world(c), clip_from_view(c, 64, 48), focal_length_px(c, 64, 48)};
+  const std::vector<std::vector<FrameObject>> frames = {
+      {{&sphere, I}, {&box, right}},
+      {{&sphere, right}, {&box, I}},                 // moved: the same list
+      {{&sphere, mirror}, {&box, I}},                // the sphere mirrored: its winding turned
+      {{&sphere, mirror * right}, {&box, mirror}},   // both
+      {{&box, I}, {&sphere, I}},                     // another order
+      {{&box, I}},                                   // fewer
+      {{&box, I}, {&box, right}, {&sphere, mirror}},  // more
+      {{&box, I}, {&box, right}, {&sphere, mirror}},
+  };
+  ViewGeometry kept;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    run_vertex_stage(frames[f], t, 2, kept);
+    ViewGeometry fresh;
+    run_vertex_stage(frames[f], t, 2, fresh);
+    EXPECT_EQ(kept.triangles, fresh.triangles) << "frame " << f;
+    EXPECT_EQ(kept.triangle_object, fresh.triangle_object) << "frame " << f;
+  }
+  // (the mirrored sphere's triangles are its own, turned)
+  ViewGeometry plain, mirrored;
+  run_vertex_stage({{&sphere, I}}, t, 1, plain);
+  run_vertex_stage({{&sphere, mirror}}, t, 1, mirrored);
+  ASSERT_EQ(plain.triangles.size(), mirrored.triangles.size());
+  EXPECT_EQ(mirrored.triangles[0], uvec3(plain.triangles[0].x, plain.triangles[0].z, plain.triangles[0].y));
+}
