@@ -29,7 +29,7 @@ inline constexpr size_t kPixelAlignment = 64;
 // 5.9 ms per frame on the bench's 11k-triangle scene. A request of another size first frees the
 // kept blocks (no frame of that size could use them).
 inline constexpr size_t kRecycledPixelBytes = size_t(1) << 20;
-inline constexpr int kKeptPixelBlocks = 2;
+inline constexpr int kKeptPixelBlocks = 1;  // (the loop above needs one: the frame before the last)
 void* allocate_pixels(size_t bytes);
 void free_pixels(void* block, size_t bytes);
 size_t kept_pixel_bytes();  // the bytes free_pixels() holds for the next frame
