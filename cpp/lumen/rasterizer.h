@@ -4,7 +4,7 @@
 // triangle is clipped in homogeneous space (clipping.h), divided by w, and snapped
 // to a fixed-point grid of 1/256 pixel (sub-pixel precision, exact edge functions in 64-bit
 // integers). Degenerate triangles (zero area on that grid) produce nothing.
-// Binning: the screen is cut into kTileSize² tiles (smaller ones for the error budget's small
+// Binning: the screen is cut into square tiles (frame_tile_px(); smaller ones for the error budget's small
 // passes); each triangle is listed in the tiles its bounding box touches, in submission order, so
 // a tile can be rasterised on its own.
 // Rasterisation: edge functions E_ab(p) = (b.x-a.x)(p.y-a.y) - (b.y-a.y)(p.x-a.x) with the
@@ -21,14 +21,18 @@
 
 namespace lumen {
 
-inline constexpr int kTileSize = 32;  // pixels
+inline constexpr int kTileSize = 32;  // pixels (a set-up's tiles unless it is told otherwise)
 // The most samples a frame's tile holds: its pixels' samples with their visibility and shading
-// (~200 B a sample) stay in the L2 cache (2 MB a core here). So the tiles shrink as the pixels
+// (~200 B a sample) stay in the L2 cache (1 MB a core here). So the tiles shrink as the pixels
 // take more samples (scenes/cornell.json at 256², 64 spp: 124 → 73 ms in tiles of 8 px).
 inline constexpr int kTileSamples = 4096;
-// kTileSize, halved down to 4 px while a tile would hold more than kTileSamples samples.
+// A frame's largest tiles, 64 px: 4096 samples at one sample a pixel. (Against 32 px, a quarter
+// as many tiles, and as many fewer tiles for each large triangle to be set up in: the 11k-triangle
+// bench frame's raster 2.32 → 2.15 threads' ms.)
+inline constexpr int kFrameTilePx = 64;
+// kFrameTilePx, halved down to 4 px while a tile would hold more than kTileSamples samples.
 inline int frame_tile_px(int spp) {
-  int t = kTileSize;
+  int t = kFrameTilePx;
   while (t > 4 && t * t * spp > kTileSamples) t /= 2;
   return t;
 }

@@ -175,10 +175,10 @@ LUMEN_KERNEL static ReconstructedGroup<floats> reconstruct_group(const FaceRecor
   r.sample = k;
   doubles x, y;
   // At one sample a pixel, the pixels' centres, from the samples' row and column in the tile, not
-  // fetched. Exact in float: a tile is kTileSize (32) wide or less, so (index + 1/2) / width
-  // lies 1/64 or more from an integer, which the rounding of a product of floats below 2^12 does
-  // not cross; the positions are integers below 2^24.
-  static_assert(kTileSize <= 64 && kTileSamples <= 4096, "a tile's rows and columns are exact in float");
+  // fetched. Exact in float: a frame's tile is kFrameTilePx (64) wide or less, so (index + 1/2) /
+  // width lies 1/128 or more from an integer, which the rounding of a product of floats below
+  // 2^12 does not cross; the positions are integers below 2^24.
+  static_assert(kFrameTilePx <= 64 && kTileSamples <= 4096, "a tile's rows and columns are exact in float");
   static_assert(kMaxImageSide * kSubpixelScale < (1 << 24), "a pixel centre's fixed-point position is exact in float");
   if (vis.spp == 1) {
     const floats index = stdx::static_simd_cast<floats>(k), width = float(vis.width());

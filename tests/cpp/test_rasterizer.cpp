@@ -596,15 +596,16 @@ TEST(Rasterizer, AnyTileSizeGivesTheSameVisibility) {
 }
 
 // A frame's tiles hold at most kTileSamples samples (down to 4 px), and no fewer than a quarter
-// of that: 32 px at one sample, 16 at 16, 8 at 64.
+// of that: 64 px at one sample, 32 at 4, 16 at 16, 8 at 64.
 TEST(Rasterizer, TheFramesTilesShrinkAsThePixelsTakeMoreSamples) {
-  EXPECT_EQ(frame_tile_px(1), kTileSize);
+  EXPECT_EQ(frame_tile_px(1), 64);
+  EXPECT_EQ(frame_tile_px(4), 32);
   EXPECT_EQ(frame_tile_px(16), 16);
   EXPECT_EQ(frame_tile_px(64), 8);
   for (int spp = 1; spp <= 1024; ++spp) {
     const int t = frame_tile_px(spp);
     EXPECT_TRUE(t * t * spp <= kTileSamples || t == 4) << spp;
-    EXPECT_TRUE(t == kTileSize || 4 * t * t * spp > kTileSamples) << spp;
+    EXPECT_TRUE(t == kFrameTilePx || 4 * t * t * spp > kTileSamples) << spp;
   }
 }
 
