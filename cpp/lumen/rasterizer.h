@@ -4,9 +4,9 @@
 // triangle is clipped in homogeneous space (clipping.h), divided by w, and snapped
 // to a fixed-point grid of 1/256 pixel (sub-pixel precision, exact edge functions in 64-bit
 // integers). Degenerate triangles (zero area on that grid) produce nothing.
-// Binning: the screen is cut into square tiles (frame_tile_px(); smaller ones for the error budget's small
-// passes); each triangle is listed in the tiles its bounding box touches, in submission order, so
-// a tile can be rasterised on its own.
+// Binning: the screen is cut into square tiles (frame_tile_px(); smaller ones for the error
+// budget's small passes); each triangle is listed in the tiles its bounding box touches, in
+// submission order, so a tile can be rasterised on its own.
 // Rasterisation: edge functions E_ab(p) = (b.x-a.x)(p.y-a.y) - (b.y-a.y)(p.x-a.x) with the
 // top-left fill rule (a sample on an edge shared by two triangles belongs to exactly one), and a
 // depth test on 1/w (affine in screen space; larger is nearer; ties keep the earlier triangle).
