@@ -1,23 +1,23 @@
-// Frame-sized pixel blocks kept for the next frame of the same size (pixel_buffer.h).
+// The frame-sized pixel block kept for the next frame of its size (pixel_buffer.h).
 #include "lumen/pixel_buffer.h"
 
 #include <mutex>
+#include <utility>
 
 namespace lumen {
 
 namespace {
 
-struct KeptBlocks {
+struct KeptBlock {
   std::mutex mutex;
-  void* block[kKeptPixelBlocks] = {};
-  size_t bytes[kKeptPixelBlocks] = {};
-  int count = 0;
+  void* block = nullptr;
+  size_t bytes = 0;
 };
 
 // Never destroyed: an image may be freed after static destruction (a numpy array the
-// interpreter drops at exit). The kept blocks stay reachable, and the system takes them back.
-KeptBlocks& kept_blocks() {
-  static KeptBlocks* kept = new KeptBlocks;
+// interpreter drops at exit). The kept block stays reachable, and the system takes it back.
+KeptBlock& kept_block() {
+  static KeptBlock* kept = new KeptBlock;
   return *kept;
 }
 
@@ -28,18 +28,13 @@ void delete_pixels(void* block, size_t bytes) { ::operator delete(block, bytes, 
 
 void* allocate_pixels(size_t bytes) {
   if (bytes < kRecycledPixelBytes) return new_pixels(bytes);
-  KeptBlocks& kept = kept_blocks();
+  KeptBlock& kept = kept_block();
   {
     std::lock_guard<std::mutex> lock(kept.mutex);
-    for (int i = kept.count - 1; i >= 0; --i) {  // (the last kept first: its pages are the warmest)
-      if (kept.bytes[i] != bytes) continue;
-      void* block = kept.block[i];
-      for (int j = i + 1; j < kept.count; ++j) kept.block[j - 1] = kept.block[j], kept.bytes[j - 1] = kept.bytes[j];
-      --kept.count;
-      return block;
-    }
-    for (int i = 0; i < kept.count; ++i) delete_pixels(kept.block[i], kept.bytes[i]);
-    kept.count = 0;
+    void* block = std::exchange(kept.block, nullptr);
+    const size_t kept_bytes = std::exchange(kept.bytes, 0);
+    if (block && kept_bytes == bytes) return block;
+    if (block) delete_pixels(block, kept_bytes);
   }
   return new_pixels(bytes);
 }
@@ -47,12 +42,10 @@ void* allocate_pixels(size_t bytes) {
 void free_pixels(void* block, size_t bytes) {
   if (block == nullptr) return;
   if (bytes >= kRecycledPixelBytes) {
-    KeptBlocks& kept = kept_blocks();
+    KeptBlock& kept = kept_block();
     std::lock_guard<std::mutex> lock(kept.mutex);
-    if (kept.count < kKeptPixelBlocks) {
-      kept.block[kept.count] = block;
-      kept.bytes[kept.count] = bytes;
-      ++kept.count;
+    if (!kept.block) {
+      kept.block = block, kept.bytes = bytes;
       return;
     }
   }
@@ -60,11 +53,9 @@ void free_pixels(void* block, size_t bytes) {
 }
 
 size_t kept_pixel_bytes() {
-  KeptBlocks& kept = kept_blocks();
+  KeptBlock& kept = kept_block();
   std::lock_guard<std::mutex> lock(kept.mutex);
-  size_t total = 0;
-  for (int i = 0; i < kept.count; ++i) total += kept.bytes[i];
-  return total;
+  return kept.bytes;
 }
 
 }  // namespace lumen

@@ -21,15 +21,14 @@ namespace lumen {
 // are written whole, past the caches (shading.cpp's resolve).
 inline constexpr size_t kPixelAlignment = 64;
 
-// Frame-sized blocks (kRecycledPixelBytes and up) come from allocate_pixels(): it hands back a
-// block of the same size that free_pixels() kept (at most kKeptPixelBlocks of them), so that a
-// caller who keeps the last image while the next one renders (`img = render(scene)` in a loop)
-// does not pay for fresh memory on every frame. malloc returns such a block to the system when
-// it is freed, and the next frame's 12 MB at 1024² then faults in page by page: 8.3 against
-// 5.9 ms per frame on the bench's 11k-triangle scene. A request of another size first frees the
-// kept blocks (no frame of that size could use them).
+// Frame-sized blocks (kRecycledPixelBytes and up) come from allocate_pixels(): it hands back the
+// block of the same size that free_pixels() kept last (one: a frame's), so that a caller who
+// keeps the last image while the next one renders (`img = render(scene)` in a loop) does not pay
+// for fresh memory on every frame. malloc returns such a block to the system when it is freed,
+// and the next frame's 12 MB at 1024² then faults in page by page: 8.3 against 5.9 ms per frame
+// on the bench's 11k-triangle scene. A request of another size first frees the kept block (no
+// frame of that size could use it).
 inline constexpr size_t kRecycledPixelBytes = size_t(1) << 20;
-inline constexpr int kKeptPixelBlocks = 1;  // (the loop above needs one: the frame before the last)
 void* allocate_pixels(size_t bytes);
 void free_pixels(void* block, size_t bytes);
 size_t kept_pixel_bytes();  // the bytes free_pixels() holds for the next frame

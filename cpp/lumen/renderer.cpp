@@ -152,6 +152,7 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
   const size_t n = objects.size();
   std::vector<float> clearance(n, -1.0f);
   std::vector<uint8_t> in_bvh(n);
+  std::vector<const HullFaces*> faces_of(n, nullptr);
   cache.own_ball_objects.assign(n, OwnBallObject());
   for (size_t o = 0; o < n; ++o) {
     in_bvh[o] = !cache.tracer->in_planar_bvh(g.object_first_triangle[o]);
@@ -167,17 +168,16 @@ static void find_own_balls(const std::vector<FrameObject>& objects, const Scene&
     const double largest = std::ldexp(faces.tolerance, 20);  // (hull_faces.h: the tolerance is 2^-20 of it)
     const double rounding = std::ldexp(stretch * std::sqrt(3.0) * largest + glm::length(dvec3(m[3])), -21);
     clearance[o] = float(stretch * faces.tolerance + 4.0 * rounding);
+    faces_of[o] = &faces;
     cache.own_ball_objects[o] = {objects[o].mesh, g.object_first_triangle[o], m, glm::transpose(glm::inverse(a))};
   }
   cache.own_balls = own_balls(g.position, g.triangles, g.object_first_triangle, clearance, in_bvh);
   cache.inner_balls = false;
   cache.hull_face.assign(g.triangles.size(), 0);
   for (size_t o = 0; o < n; ++o)
-    if (cache.own_balls[o].radius > 0.0f) {
-      const HullFaces& faces = cache.hulls.at(objects[o].mesh).faces;
-      std::copy(faces.of_triangle.begin(), faces.of_triangle.end(),
+    if (cache.own_balls[o].radius > 0.0f)  // (an own ball only where there is a clearance: faces_of[o])
+      std::copy(faces_of[o]->of_triangle.begin(), faces_of[o]->of_triangle.end(),
                 cache.hull_face.begin() + std::ptrdiff_t(g.object_first_triangle[o]));
-    }
 }
 
 // The inner balls of the convex objects with own balls (every face a hull face): about the
@@ -554,8 +554,10 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   stats.thread_ms_raster = double(raster_ns) * 1e-6;
   stats.thread_ms_shade = double(shade_ns) * 1e-6;
   stats.thread_ms_shadow_rays = double(shadow_ns) * 1e-6;
-  if (shading.tracer) cache->bvh_ray_ms += stats.thread_ms_shadow_rays / double(workers);
-  if (shading.tracer) cache->ray_ms_served += stats.thread_ms_shadow_rays / double(workers);
+  if (shading.tracer) {
+    cache->bvh_ray_ms += stats.thread_ms_shadow_rays / double(workers);
+    cache->ray_ms_served += stats.thread_ms_shadow_rays / double(workers);
+  }
   stats.shadow_rays = rays;
   stats.samples = size_t(rs.width) * size_t(rs.height) * size_t(rs.spp);
   stats.ms_total = ms_since(t_start);

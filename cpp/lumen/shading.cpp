@@ -226,7 +226,7 @@ static size_t batch_shadow_rays(const FrameShading& f, const SampleBatch& b, siz
     const uint32s object(&b.own_ball[i], stdx::element_aligned);
     floats tnear(0.0f);
     if (f.own_balls && stdx::any_of(object != SampleBatch::kNoOwnBall)) {
-      const mask owned = floats([&](auto j) { return object[j] == SampleBatch::kNoOwnBall ? 0.0f : 1.0f; }) > 0.0f;
+      const mask owned = stdx::__proposed::static_simd_cast<mask>(object != SampleBatch::kNoOwnBall);
       const auto ball = [&](float OwnBall::*field) {
         return floats([&](auto j) { return object[j] == SampleBatch::kNoOwnBall ? 0.0f : f.own_balls[object[j]].*field; });
       };

@@ -480,15 +480,17 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
   const bool fetch_ahead = faces_outgrow_the_caches(g);
   FaceData face;
   for (uint32_t i = 0; i < run_count; ++i) {
-    if (fetch_ahead && i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
-    if (fetch_ahead && i + 12 < run_count) {
-      const uint32_t t = f.raster->triangle(run_id[i + 12]).triangle;
-      __builtin_prefetch(&g.triangles[t]);
-      __builtin_prefetch(&g.triangle_object[t]);
-    }
-    if (fetch_ahead && i + 6 < run_count) {
-      const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 6]).triangle];
-      for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
+    if (fetch_ahead) {
+      if (i + 24 < run_count) __builtin_prefetch(&f.raster->triangle(run_id[i + 24]));
+      if (i + 12 < run_count) {
+        const uint32_t t = f.raster->triangle(run_id[i + 12]).triangle;
+        __builtin_prefetch(&g.triangles[t]);
+        __builtin_prefetch(&g.triangle_object[t]);
+      }
+      if (i + 6 < run_count) {
+        const uvec3 t = g.triangles[f.raster->triangle(run_id[i + 6]).triangle];
+        for (int v = 0; v < 3; ++v) __builtin_prefetch(&g.position[t[v]]), __builtin_prefetch(&g.normal[t[v]]);
+      }
     }
     const uint32_t id = run_id[i], begin = run_begin[i], end = run_begin[i + 1];
     Recent& r = recent[id % std::size(recent)];

@@ -84,10 +84,10 @@ TEST(PixelBuffer, AFreedFrameIsKeptForTheNextOfItsSize) {
     PixelBuffer b(frame);  // the block a freed
     EXPECT_EQ(b.data(), first);
     EXPECT_EQ(kept_pixel_bytes(), 0u);
-    PixelBuffer c(frame), d(frame), e(frame);  // four alive, then freed: kKeptPixelBlocks kept
+    PixelBuffer c(frame), d(frame), e(frame);  // four alive, then freed: one kept
     EXPECT_EQ(reinterpret_cast<uintptr_t>(e.data()) % kPixelAlignment, 0u);
   }
-  EXPECT_EQ(kept_pixel_bytes(), size_t(kKeptPixelBlocks) * frame * sizeof(float));
+  EXPECT_EQ(kept_pixel_bytes(), frame * sizeof(float));
   {
     PixelBuffer small(other);  // another size: the kept frames are freed
     EXPECT_EQ(kept_pixel_bytes(), 0u);
