@@ -4,6 +4,8 @@
 // while rendering; Ctrl-C and the progress callback are served from the rendering thread every
 // ~50 ms. SceneError → ValueError, RenderCancelled → KeyboardInterrupt (when Ctrl-C caused it).
 #include <cstring>
+#include <optional>
+#include <vector>
 
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
@@ -48,9 +50,31 @@ bool is_numpy_bool(py::handle h) {
          std::string(py::str(t.attr("__name__"))).rfind("bool", 0) == 0;
 }
 
+// The arrays handed over beside the JSON: the table the loader reads, and the numpy arrays whose
+// buffers it borrows (alive until the scene is loaded).
+struct HandedArrays {
+  lumen::ArrayTable table;
+  std::vector<py::array> alive;
+};
+
+// The element type the loader reads a numpy array's buffer in, if it can (native byte order).
+std::optional<lumen::NumericArray::Type> borrowable_type(const py::array& a) {
+  using T = lumen::NumericArray::Type;
+  const py::dtype d = a.dtype();
+  if (!d.attr("isnative").cast<bool>()) return std::nullopt;
+  const char kind = d.kind();
+  const auto size = d.itemsize();
+  if (kind == 'f') return size == 8 ? std::optional(T::f64) : size == 4 ? std::optional(T::f32) : std::nullopt;
+  if (kind == 'i') return size == 8 ? std::optional(T::i64) : size == 4 ? std::optional(T::i32) : std::nullopt;
+  if (kind == 'u') return size == 8 ? std::optional(T::u64) : size == 4 ? std::optional(T::u32) : std::nullopt;
+  return std::nullopt;
+}
+
 // A Python value → JSON. The 2-D numpy arrays of mesh data go to `arrays` without a trip
-// through JSON, referenced as {"$array": k}; any other array becomes a JSON list.
-nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::string& path, int depth = 0) {
+// through JSON, referenced as {"$array": k}: their buffers borrowed where the loader reads
+// their type (a copy only where one is not contiguous), else converted to doubles. Any other
+// array becomes a JSON list.
+nlohmann::json to_json(py::handle h, HandedArrays& arrays, const std::string& path, int depth = 0) {
   // A scene is a few levels deep; a deeper (or cyclic) structure is refused before it overflows
   // the stack.
   if (depth > 64) throw lumen::SceneError(path + ": nested more than 64 levels deep (a cycle?)");
@@ -63,14 +87,21 @@ nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::strin
       if (kind != 'i' && kind != 'u' && kind != 'f')
         throw lumen::SceneError(path + ": must be an array of integers or floats, got dtype " +
                                 std::string(py::str(a.dtype())));
-      auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-      if (!d) throw lumen::SceneError(path + ": must be a numeric array");
       lumen::NumericArray na;
-      na.rows = size_t(d.shape(0));
-      na.cols = size_t(d.shape(1));
-      na.values.assign(d.data(), d.data() + d.size());
-      arrays.push_back(std::move(na));
-      return {{"$array", arrays.size() - 1}};
+      na.rows = size_t(a.shape(0));
+      na.cols = size_t(a.shape(1));
+      if (const auto type = borrowable_type(a)) {
+        auto c = py::array::ensure(a, py::array::c_style);
+        if (!c) throw lumen::SceneError(path + ": must be a numeric array");
+        na.borrowed = c.data(), na.type = *type;
+        arrays.alive.push_back(std::move(c));
+      } else {
+        auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+        if (!d) throw lumen::SceneError(path + ": must be a numeric array");
+        na.values.assign(d.data(), d.data() + d.size());
+      }
+      arrays.table.push_back(std::move(na));
+      return {{"$array", arrays.table.size() - 1}};
     }
     return to_json(a.attr("tolist")(), arrays, path, depth + 1);
   }
@@ -120,14 +151,14 @@ nlohmann::json to_json(py::handle h, lumen::ArrayTable& arrays, const std::strin
 }
 
 Scene load_dict(const py::dict& d, const std::string& base_dir) {
-  lumen::ArrayTable arrays;
+  HandedArrays arrays;
   nlohmann::json doc;
   try {
     doc = to_json(d, arrays, "");
   } catch (const lumen::SceneError& e) {
     throw lumen::SceneError(std::string("<dict>: ") + e.what());
   }
-  return lumen::load_scene(doc, "<dict>", base_dir, arrays);
+  return lumen::load_scene(doc, "<dict>", base_dir, arrays.table);
 }
 
 py::array_t<float> to_numpy(lumen::Image&& image) {
@@ -160,6 +191,12 @@ py::dict stats_dict(const lumen::RenderStats& s) {
   d["samples"] = s.samples;
   d["shadow_rays"] = s.shadow_rays;
   d["threads"] = s.threads;
+  d["bytes_scene"] = s.bytes_scene;
+  d["bytes_geometry"] = s.bytes_geometry;
+  d["bytes_setup"] = s.bytes_setup;
+  d["bytes_bvh"] = s.bytes_bvh;
+  d["bytes_tiles"] = s.bytes_tiles;
+  d["bytes_image"] = s.bytes_image;
   if (!s.choices.empty()) {
     d["choices"] = s.choices;
     d["ms_budget"] = s.ms_budget;
@@ -232,7 +269,7 @@ const lumen::vec3* as_vec3(const Directions3& a, const char* name, py::ssize_t n
 
 py::array_t<float> brdf(const py::dict& material, const Directions3& wi, const Directions3& wo,
                         const Directions3& n, std::optional<Directions3> tangent, int spectral) {
-  lumen::ArrayTable unused;
+  HandedArrays unused;
   nlohmann::json doc = to_json(material, unused, "material");
   std::string source = "<material>";
   std::vector<std::string> warnings;
@@ -366,7 +403,8 @@ PYBIND11_MODULE(_core, m) {
         "  Each replaces the scene's value for this render; None keeps it.\n"
         "progress: called with the fraction done (0 .. 1) about every 50 ms; a false return\n"
         "  cancels the render (RenderCancelled). Ctrl-C raises KeyboardInterrupt.\n"
-        "report: also return a dict of the time per stage (ms) and the counts.\n"
+        "report: also return a dict of the time per stage (ms), the counts and the memory kept\n"
+        "  for the next frame (bytes).\n"
         "The GIL is released while rendering; the array owns the renderer's buffer (no copy).");
   m.def("brdf", &brdf, py::arg("material"), py::arg("wi"), py::arg("wo"), py::arg("n"),
         py::arg("tangent") = py::none(), py::arg("spectral") = 0,

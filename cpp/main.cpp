@@ -96,6 +96,12 @@ int main(int argc, char** argv) {
                    stats.ms_setup, stats.ms_bvh, stats.ms_tiles, stats.thread_ms_raster,
                    stats.thread_ms_shade);
     if (report)
+      std::fprintf(stderr,
+                   "lumen: memory kept (MB): scene %.1f, geometry %.1f, setup %.1f, bvh %.1f, tiles %.1f, "
+                   "image %.1f\n",
+                   stats.bytes_scene / 1e6, stats.bytes_geometry / 1e6, stats.bytes_setup / 1e6,
+                   stats.bytes_bvh / 1e6, stats.bytes_tiles / 1e6, stats.bytes_image / 1e6);
+    if (report)
       for (const std::string& c : stats.choices) std::fprintf(stderr, "lumen: chose %s\n", c.c_str());
   } catch (const lumen::RenderCancelled&) {
     std::cerr << "\nlumen: interrupted, nothing written\n";

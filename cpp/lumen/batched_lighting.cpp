@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "light_group.h"
+#include "memory_use.h"
 #include "simd.h"
 
 namespace lumen {
@@ -32,6 +33,13 @@ bool batchable(const ViewLight& light) {
 std::array<std::vector<float>*, 29> SampleBatch::surface_floats() {
   return {&bx, &by, &bz, &px, &py, &pz, &nx, &ny, &nz, &gx, &gy, &gz, &vx, &vy, &vz, &kd_r, &kd_g, &kd_b,
           &ks_r, &ks_g, &ks_b, &n, &start_x, &start_y, &start_z, &plane_nx, &plane_ny, &plane_nz, &plane_offset};
+}
+
+size_t SampleBatch::bytes() const {
+  return heap_bytes(sample, triangle, material, bx, by, bz, px, py, pz, nx, ny, nz, gx, gy, gz, vx, vy, vz, kd_r,
+                    kd_g, kd_b, ks_r, ks_g, ks_b, n, start_x, start_y, start_z, integer_n, own_ball, plane_nx,
+                    plane_ny, plane_nz, plane_offset, Lx, Ly, Lz, distance, out_r, out_g, out_b, rad_r, rad_g,
+                    rad_b);
 }
 
 const SampleBatch::Exponents& SampleBatch::exponents() {

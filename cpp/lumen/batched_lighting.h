@@ -82,6 +82,7 @@ struct SampleBatch {
   // Keeps the samples whose keep[i] is set, in order.
   void keep_only(const uint32_t* keep);
   SurfaceSample surface(size_t i) const;
+  size_t bytes() const;  // the memory its arrays hold
   // The samples' exponents (integer_n): the largest, whether all are integers, whether all are
   // the same. Found once for the batch's samples, however many lights light them.
   struct Exponents {

@@ -10,6 +10,11 @@ static bool finite(vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 // Coordinates beyond this square out of float's range in the renderer.
 static bool bounded(vec3 v) { return std::fabs(v.x) <= 1e15f && std::fabs(v.y) <= 1e15f && std::fabs(v.z) <= 1e15f; }
 
+void Mesh::shrink_to_fit() {
+  positions.shrink_to_fit(), normals.shrink_to_fit(), uvs.shrink_to_fit(), tangents.shrink_to_fit();
+  triangles.shrink_to_fit();
+}
+
 void Mesh::validate(const std::string& where) const {
   if (!normals.empty() && normals.size() != positions.size())
     throw SceneError(where + ".normals: " + std::to_string(normals.size()) + " normals for " +

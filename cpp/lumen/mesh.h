@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "memory_use.h"
 #include "types.h"
 
 namespace lumen {
@@ -22,5 +23,9 @@ struct Mesh {
   void compute_smooth_normals();
   // Per-vertex tangents dP/du from the UVs (needs uvs), area-weighted over the faces.
   void compute_tangents();
+  // Its arrays' capacities cut to their sizes, once it is made: the loaders grow them row by row,
+  // and the scene would keep up to twice its memory.
+  void shrink_to_fit();
+  size_t bytes() const { return heap_bytes(positions, normals, uvs, tangents, triangles); }
 };
 }  // namespace lumen

@@ -170,6 +170,7 @@ Mesh load_obj(const std::string& path, const std::string& where) {
     }
   }
   mesh.validate(where);
+  mesh.shrink_to_fit();
   return mesh;
 }
 

@@ -62,6 +62,7 @@ Mesh make_uv_sphere(int segments) {
       if (i < rings - 1) m.triangles.push_back({d, b, c});  // none at the bottom pole
     }
   m.closed = true;  // (encloses_volume(), tests/cpp/test_mesh_topology.cpp)
+  m.shrink_to_fit();
   return m;
 }
 

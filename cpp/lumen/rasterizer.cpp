@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "memory_use.h"
 #include "parallel.h"
 #include "simd.h"
 
@@ -94,6 +95,13 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
   out.bin_fill.assign(out.bin_start.begin(), out.bin_start.end() - 1);
   for (size_t k = 0; k < out.pending_id.size(); ++k)
     out.binned[out.bin_fill[out.pending_tile[k]]++] = out.pending_id[k];
+}
+
+size_t RasterSetup::bytes() const {
+  size_t sum = heap_bytes(snapped_, chunks_);
+  for (const Chunk& c : chunks_)
+    sum += heap_bytes(c.triangles, c.clipped, c.bin_start, c.binned, c.pending_tile, c.pending_id, c.bin_fill);
+  return sum;
 }
 
 RasterSetup::SnappedVertex RasterSetup::snap(const vec4& c) const {

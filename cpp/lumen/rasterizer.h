@@ -75,6 +75,7 @@ class RasterSetup {
   int tiles_x() const { return tiles_x_; }
   int tiles_y() const { return tiles_y_; }
   size_t tile_count() const { return size_t(tiles_x_) * size_t(tiles_y_); }
+  size_t bytes() const;  // the memory it holds: the snapped vertices, the raster triangles, the bins
   TileRange tile(size_t t) const;
   size_t triangle_count() const;  // raster triangles after clipping
 
@@ -150,6 +151,7 @@ struct TileVisibility {
   // SIMD edge functions read them), and the padding.
   std::vector<double> sample_x, sample_y;
   std::vector<ivec2> row_offsets;  // (a row's sample offsets in their pixels, while they are set)
+  size_t bytes() const { return heap_bytes(id, depth, sample_x, sample_y, row_offsets); }
   ivec2 position(size_t k) const { return ivec2(int(sample_x[k]), int(sample_y[k])); }
   int width() const { return range.x1 - range.x0; }
   size_t samples() const { return size_t(width()) * size_t(range.y1 - range.y0) * size_t(spp); }

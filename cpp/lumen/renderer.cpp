@@ -17,6 +17,7 @@
 #include "error_budget.h"
 #include "errors.h"
 #include "hull_faces.h"
+#include "memory_use.h"
 #include "parallel.h"
 #include "rasterizer.h"
 #include "shading.h"
@@ -117,6 +118,25 @@ static std::shared_ptr<RenderCache> acquire_cache(const Scene& scene, std::uniqu
   std::shared_ptr<RenderCache> cache = share_render_cache(scene);
   lock = std::unique_lock<std::mutex>(cache->busy, std::try_to_lock);
   return lock.owns_lock() ? cache : std::make_shared<RenderCache>();
+}
+
+// What the render keeps for the next frame (RenderStats::bytes_*), the scene's meshes counted once each.
+static void count_memory_kept(const Scene& scene, const RenderCache& cache, const Image& image, RenderStats& stats) {
+  std::vector<const Mesh*> meshes;
+  for (const Object& o : scene.objects)
+    if (o.mesh && std::find(meshes.begin(), meshes.end(), o.mesh.get()) == meshes.end()) meshes.push_back(o.mesh.get());
+  stats.bytes_scene = 0;
+  for (const Mesh* m : meshes) stats.bytes_scene += m->bytes();
+  stats.bytes_geometry = cache.geometry.bytes() + cache.tessellation.bytes();
+  stats.bytes_setup = cache.raster.bytes();
+  stats.bytes_bvh = cache.tracer ? cache.tracer->bytes() : 0;
+  stats.bytes_bvh += heap_bytes(cache.bvh_positions, cache.bvh_triangles, cache.own_balls, cache.own_ball_objects,
+                                cache.hull_face);
+  for (const auto& [mesh, hull] : cache.hulls) stats.bytes_bvh += heap_bytes(hull.faces.of_triangle);
+  stats.bytes_tiles = 0;
+  for (const TileVisibility& v : cache.visibility) stats.bytes_tiles += v.bytes();
+  for (const auto& s : cache.scratch) stats.bytes_tiles += s->bytes();
+  stats.bytes_image = heap_bytes(image.pixels);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -562,6 +582,7 @@ static Image render_frame(const Scene& scene, RenderStats* stats_out, const Prog
   stats.samples = size_t(rs.width) * size_t(rs.height) * size_t(rs.spp);
   stats.ms_total = ms_since(t_start);
   stats.choices = std::move(choices);
+  count_memory_kept(scene, *cache, image, stats);
   if (stats_out) *stats_out = stats;
   return image;
 }

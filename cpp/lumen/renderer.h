@@ -37,6 +37,12 @@ struct RenderStats {
   // bins (the same size and tiles, too) served again
   bool geometry_built = false, setup_built = false;
   std::vector<std::string> choices;  // quality "auto": what each material, light and object took
+  // The memory the render keeps for the next frame [bytes], as its buffers' capacities: the
+  // scene's meshes; the frame's view-space geometry (and tessellated spheres); its set-up and
+  // bins; the BVH (Embree's, as its memory monitor counts it, its copy of the triangles, the
+  // objects' balls and hull faces); the tiles' buffers, one set per thread; the image. (Once
+  // freed, a frame's image may be kept for the next frame of its size: pixel_buffer.h.)
+  size_t bytes_scene = 0, bytes_geometry = 0, bytes_setup = 0, bytes_bvh = 0, bytes_tiles = 0, bytes_image = 0;
 };
 
 // Called from the rendering thread every ~50 ms with the fraction of tiles done; return false

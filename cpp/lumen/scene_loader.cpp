@@ -152,12 +152,12 @@ struct Loader {
     NumericArray out;
     if (f.json().is_object() && f.has("$array")) {
       auto k = size_t(f.at("$array").integer(0, (long long)arrays.size() - 1));
-      out = arrays[k];
+      out = arrays[k].view();
       if (out.cols != cols)
         f.fail("must have shape (N, " + std::to_string(cols) + "), got (" + std::to_string(out.rows) +
                ", " + std::to_string(out.cols) + ")");
-      for (size_t i = 0; i < out.values.size(); ++i)
-        if (!std::isfinite(out.values[i]) || std::fabs(out.values[i]) > 1e30)
+      for (size_t i = 0; i < out.size(); ++i)
+        if (!std::isfinite(out[i]) || std::fabs(out[i]) > 1e30)
           f.fail("row " + std::to_string(i / cols) + " holds a value that is not a finite number");
       return out;
     }
@@ -173,18 +173,19 @@ struct Loader {
   Mesh inline_mesh(const JsonField& f) {
     Mesh m;
     NumericArray v = matrix(f.at("vertices"), 3);
-    for (size_t i = 0; i < v.rows; ++i)
-      m.positions.push_back(vec3(float(v.values[3 * i]), float(v.values[3 * i + 1]), float(v.values[3 * i + 2])));
+    m.positions.reserve(v.rows);
+    for (size_t i = 0; i < v.rows; ++i) m.positions.push_back(vec3(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2])));
     JsonField idx = f.at("indices");
     NumericArray t = matrix(idx, 3);
+    m.triangles.reserve(t.rows);
     for (size_t i = 0; i < t.rows; ++i) {
       uvec3 tri;
       for (int k = 0; k < 3; ++k) {
-        double x = t.values[3 * i + k];
-        const std::string at = source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) + "]: ";
-        if (std::floor(x) != x) throw SceneError(at + "a vertex index must be an integer, got " + show_number(x));
+        double x = t[3 * i + k];
+        const auto at = [&] { return source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) + "]: "; };
+        if (std::floor(x) != x) throw SceneError(at() + "a vertex index must be an integer, got " + show_number(x));
         if (x < 0.0 || x >= double(v.rows))
-          throw SceneError(at + "vertex index " + show_number(x) + " out of range (mesh has " +
+          throw SceneError(at() + "vertex index " + show_number(x) + " out of range (mesh has " +
                            std::to_string(v.rows) + " vertices)");
         tri[k] = uint32_t(x);
       }
@@ -198,8 +199,9 @@ struct Loader {
     if (auto nf = f.find("normals")) {
       NumericArray n = matrix(*nf, 3);
       as_many_rows(*nf, n);
+      m.normals.reserve(n.rows);
       for (size_t i = 0; i < n.rows; ++i) {
-        vec3 nv(float(n.values[3 * i]), float(n.values[3 * i + 1]), float(n.values[3 * i + 2]));
+        vec3 nv(float(n[3 * i]), float(n[3 * i + 1]), float(n[3 * i + 2]));
         float len = glm::length(nv);
         m.normals.push_back(len > 0.0f ? nv / len : vec3(0.0f));
       }
@@ -207,10 +209,12 @@ struct Loader {
     if (auto uf = f.find("uvs")) {
       NumericArray u = matrix(*uf, 2);
       as_many_rows(*uf, u);
-      for (size_t i = 0; i < u.rows; ++i) m.uvs.push_back(vec2(float(u.values[2 * i]), float(u.values[2 * i + 1])));
+      m.uvs.reserve(u.rows);
+      for (size_t i = 0; i < u.rows; ++i) m.uvs.push_back(vec2(float(u[2 * i]), float(u[2 * i + 1])));
     }
     m.validate(source + ": " + f.path());
     if (m.normals.empty()) m.compute_smooth_normals();
+    m.shrink_to_fit();
     return m;
   }
 

@@ -2,6 +2,7 @@
 // Scene. Every bad value is a SceneError naming the source and the JSON path; unknown keys become
 // warnings.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,11 +13,37 @@
 
 namespace lumen {
 
-// A numeric array handed over beside the JSON (numpy arrays from Python), referenced from the
-// document as {"$array": index}. Row-major, rows x cols.
+// A numeric array handed over beside the JSON (numpy arrays from Python, glTF's accessors),
+// referenced from the document as {"$array": index}. Row-major, rows x cols: its own values, or
+// a borrowed buffer (a numpy array's, kept alive by the caller while the scene loads), read in
+// its own element type: a mesh of millions of triangles is not first copied into doubles.
 struct NumericArray {
+  enum class Type : uint8_t { f64, f32, i64, i32, u64, u32 };
   size_t rows = 0, cols = 0;
-  std::vector<double> values;
+  std::vector<double> values;   // its own (when `borrowed` is null)
+  const void* borrowed = nullptr;
+  Type type = Type::f64;        // of `borrowed`
+  size_t size() const { return rows * cols; }
+  double operator[](size_t i) const {
+    if (!borrowed) return values[i];
+    switch (type) {
+      case Type::f64: return static_cast<const double*>(borrowed)[i];
+      case Type::f32: return static_cast<const float*>(borrowed)[i];
+      case Type::i64: return double(static_cast<const int64_t*>(borrowed)[i]);
+      case Type::i32: return static_cast<const int32_t*>(borrowed)[i];
+      case Type::u64: return double(static_cast<const uint64_t*>(borrowed)[i]);
+      case Type::u32: return static_cast<const uint32_t*>(borrowed)[i];
+    }
+    return 0.0;
+  }
+  // The same values, borrowed from this one (which must outlive it).
+  NumericArray view() const {
+    NumericArray v;
+    v.rows = rows, v.cols = cols;
+    v.borrowed = borrowed ? borrowed : values.data();
+    v.type = borrowed ? type : Type::f64;
+    return v;
+  }
 };
 using ArrayTable = std::vector<NumericArray>;
 

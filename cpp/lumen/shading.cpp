@@ -13,6 +13,7 @@
 #include "pixel_buffer.h"
 #include "light_group.h"
 #include "lights/polygon_irradiance.h"
+#include "memory_use.h"
 #include "ray_offset.h"
 #include "sample_pattern.h"
 #include "surface_reconstruction.h"
@@ -44,6 +45,20 @@ static inline bool reflects(float r, float g, float b) { return (r > 0.0f) | (g 
 
 ShadingScratch::ShadingScratch() = default;
 ShadingScratch::~ShadingScratch() = default;
+
+size_t ShadingScratch::bytes() const {
+  const ReconstructionScratch& r = reconstruction;
+  const LightsInReconstruction& l = lit_in_reconstruction;
+  size_t sum = heap_bytes(gouraud, surfaces, pilots, pilot_order, pilot_square_sum, pilot_variance_sum, pilot_count,
+                          light_square_sum, radiance_before, rays, batch_rays.packets, batch_rays.clear_of_main,
+                          ray_owner, ray_contribution, visible, radiance, ball_candidates);
+  sum += heap_bytes(r.faces, r.visible, r.run_id, r.run_begin, r.runs, r.face_start, r.fill, r.by_face, r.keep[0],
+                    r.keep[1], r.keep[2]);
+  sum += heap_bytes(l.lights, l.rays.packets, l.rays.clear_of_main, l.seen_r, l.seen_g, l.seen_b, l.hidden_r,
+                    l.hidden_g, l.hidden_b, l.sample);
+  for (const SampleBatch& b : batches) sum += b.bytes();
+  return sum;
+}
 
 // Emission and ambient light: Le + Ia·ka (in RGB, or summed over the wavelengths).
 static rgb emission_and_ambient(const FrameShading& f, uint32_t mi, rgb kd) {

@@ -149,6 +149,7 @@ struct ShadingScratch {
   std::vector<ShadowRay>* recorded = nullptr;  // if set: every shadow ray traced is appended
   ShadingScratch();
   ~ShadingScratch();
+  size_t bytes() const;  // the memory its buffers hold
 };
 
 // Shades the tile and writes its pixels (the mean of their samples) into `image` (H x W x 3).

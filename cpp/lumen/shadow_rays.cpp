@@ -1,6 +1,7 @@
 #include "shadow_rays.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "memory_use.h"
 #include "planar_occluders.h"
 
 #if LUMEN_EMBREE_MAJOR >= 4
@@ -29,11 +31,23 @@ void record_error(void*, RTCError code, const char* message) {
   g_error = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
+// The bytes the device holds: its memory monitor is told of every allocation (bytes > 0, before
+// it) and release (bytes < 0), and of an allocation that failed (its bytes back, after it).
+std::atomic<int64_t> g_device_bytes{0};
+
+bool count_bytes(void*, ssize_t bytes, bool) {
+  g_device_bytes += int64_t(bytes);
+  return true;
+}
+// Held while a tracer is built or released: a build's change in the device's bytes is its own.
+std::mutex g_build_mutex;
+
 RTCDevice device() {
   static RTCDevice dev = [] {
     RTCDevice d = rtcNewDevice(nullptr);
     if (!d) throw std::runtime_error("Embree: cannot create a device");
     rtcSetDeviceErrorFunction(d, record_error, nullptr);
+    rtcSetDeviceMemoryMonitorFunction(d, count_bytes, nullptr);
     return d;
   }();
   return dev;
@@ -63,6 +77,7 @@ struct ShadowRayTracer::Impl {
   std::vector<PlanarOccluder> planes;
   std::vector<size_t> plane_firsts;  // their objects' first triangles
   RTCScene planes_scene = nullptr;  // their triangles (null without any)
+  size_t bvh_bytes = 0;             // what Embree holds for both scenes
   vec3 planes_centre{0.0f};         // a sphere holding them all
   float planes_radius = 0.0f;
   // Which of the rays in lanes may meet a planar occluder (and so must pass through planes_scene
@@ -162,9 +177,9 @@ ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, con
                                  size_t triangle_count, const std::vector<TriangleGroup>& groups,
                                  BvhQuality bvh_quality, const std::vector<TriangleGroup>& objects)
     : impl_(new Impl) {
-  static std::mutex device_mutex;
-  std::lock_guard<std::mutex> lock(device_mutex);
+  std::lock_guard<std::mutex> lock(g_build_mutex);
   RTCDevice dev = device();
+  const int64_t bytes_before = g_device_bytes;
   impl_->scene = rtcNewScene(dev);
   const RTCBuildQuality quality = bvh_quality == BvhQuality::medium ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_LOW;
   rtcSetSceneBuildQuality(impl_->scene, quality);
@@ -223,15 +238,21 @@ ShadowRayTracer::ShadowRayTracer(const vec3* positions, size_t vertex_count, con
   }
   rtcCommitScene(impl_->scene);
   if (impl_->planes_scene) rtcCommitScene(impl_->planes_scene);
+  impl_->bvh_bytes = size_t(std::max<int64_t>(0, g_device_bytes - bytes_before));
   throw_if_error("building the shadow-ray BVH");
 }
 
 ShadowRayTracer::~ShadowRayTracer() {
+  std::lock_guard<std::mutex> lock(g_build_mutex);
   if (impl_->scene) rtcReleaseScene(impl_->scene);
   if (impl_->planes_scene) rtcReleaseScene(impl_->planes_scene);
 }
 
 size_t ShadowRayTracer::planar_occluders() const { return impl_->planes.size(); }
+
+size_t ShadowRayTracer::bytes() const {
+  return impl_->bvh_bytes + heap_bytes(impl_->group_ids, impl_->planes, impl_->plane_firsts);
+}
 
 bool ShadowRayTracer::in_planar_bvh(size_t first_triangle) const {
   return std::find(impl_->plane_firsts.begin(), impl_->plane_firsts.end(), first_triangle) != impl_->plane_firsts.end();

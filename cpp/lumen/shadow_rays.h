@@ -70,6 +70,7 @@ class ShadowRayTracer {
                   size_t triangle_count, const std::vector<TriangleGroup>& groups = {},
                   BvhQuality quality = BvhQuality::low, const std::vector<TriangleGroup>& objects = {});
   size_t planar_occluders() const;  // how many of `objects` were
+  size_t bytes() const;  // the memory it holds: Embree's BVHs (its device's memory monitor) and its own
   bool in_planar_bvh(size_t first_triangle) const;  // whether the object starting there is one
   ~ShadowRayTracer();
   ShadowRayTracer(const ShadowRayTracer&) = delete;

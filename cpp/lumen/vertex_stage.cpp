@@ -24,6 +24,12 @@ const Mesh& TessellationCache::sphere(int segments) {
   return it->second;
 }
 
+size_t TessellationCache::bytes() const {
+  size_t sum = 0;
+  for (const auto& [segments, mesh] : spheres_) sum += mesh.bytes();
+  return sum;
+}
+
 float sphere_outline_px(const Object& o, const FrameTransforms& t) {
   const mat4 world_from_model = o.world_from_model * glm::translate(mat4(1.0f), o.sphere.center) *
                                 glm::scale(mat4(1.0f), vec3(o.sphere.radius));
@@ -66,16 +72,18 @@ std::vector<FrameObject> frame_objects(const Scene& scene, const FrameTransforms
 void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransforms& t, int threads,
                       ViewGeometry& g) {
   size_t nv = 0, nt = 0;
-  bool any_tangents = false;
+  bool any_uvs = false, any_tangents = false;
   for (const FrameObject& o : objects) {
     nv += o.mesh->positions.size();
     nt += o.mesh->triangles.size();
+    any_uvs = any_uvs || !o.mesh->uvs.empty();
     any_tangents = any_tangents || !o.mesh->tangents.empty();
   }
   g.position.resize(nv + 1);
   g.position[nv] = vec3(0.0f);  // the padding
   g.normal.resize(nv);
-  g.uv.resize(nv);
+  if (any_uvs) g.uv.resize(nv);
+  else g.uv.clear();
   if (any_tangents) g.tangent.assign(nv, vec3(0.0f));
   else g.tangent.clear();
   g.clip.resize(nv);
@@ -128,7 +136,7 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
       } else {
         g.normal[k] = vec3(0.0f);
       }
-      g.uv[k] = m.uvs.empty() ? vec2(0.0f) : m.uvs[i];
+      if (any_uvs) g.uv[k] = m.uvs.empty() ? vec2(0.0f) : m.uvs[i];
       if (!m.tangents.empty()) {  // a direction in the surface: transformed like positions
         vec3 t = mat3(view_from_model) * m.tangents[i];
         float len = glm::length(t);

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "memory_use.h"
 #include "scene.h"
 
 namespace lumen {
@@ -13,7 +14,7 @@ namespace lumen {
 struct ViewGeometry {
   std::vector<vec3> position;   // view space; one padding element at the end (Embree reads 16 B)
   std::vector<vec3> normal;     // view space, unit; zero where the mesh had none
-  std::vector<vec2> uv;         // zero where the mesh had none
+  std::vector<vec2> uv;         // zero where the mesh had none; empty when no mesh has UVs
   std::vector<vec3> tangent;    // view space, unit; empty when no mesh has tangents
   std::vector<vec4> clip;       // clip space, clip_from_view · position
   std::vector<uvec3> triangles;              // indices into the arrays above
@@ -27,6 +28,10 @@ struct ViewGeometry {
   // (a mirroring transform): the same next frame, the triangles are kept, not written again.
   std::vector<std::pair<const Mesh*, bool>> triangles_from;
   size_t vertex_count() const { return clip.size(); }
+  size_t bytes() const {
+    return heap_bytes(position, normal, uv, tangent, clip, triangles, triangle_object, object_first_triangle,
+                      object_has_uvs, object_hides_back_faces, triangles_from);
+  }
 };
 
 struct FrameTransforms {
@@ -38,6 +43,7 @@ struct FrameTransforms {
 class TessellationCache {
  public:
   const Mesh& sphere(int segments);
+  size_t bytes() const;  // the meshes'
  private:
   std::map<int, Mesh> spheres_;
 };

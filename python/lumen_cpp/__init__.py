@@ -78,7 +78,8 @@ def render(scene: _SceneSource, *, progress: _Progress = None, report: bool = Fa
     progress: True shows a tqdm progress bar (tqdm.auto: a widget in Jupyter, text on stderr;
       needs tqdm). A callable is called with the fraction done (0..1) about every 50 ms; return
       False to cancel (RenderCancelled). Ctrl-C interrupts the render with KeyboardInterrupt.
-    report: return (image, report) instead, report a dict with the time per stage (ms) and the counts.
+    report: return (image, report) instead, report a dict with the time per stage (ms), the
+      counts and the memory kept for the next frame (bytes).
     The GIL is released while rendering. The Image is an np.ndarray subclass viewing the
     renderer's buffer (no copy); Jupyter shows it as a picture, with the scene's image.exposure
     and image.tonemap (Image.exposure, Image.tonemap).

@@ -18,7 +18,7 @@ class ImageWriteError(OSError): ...
 MAX_EXPOSURE_STOPS: float  # |exposure| ≤ this (64 stops)
 
 class _RenderReport(TypedDict):
-    """render(report=True)'s dict: the time per stage in ms and the counts."""
+    """render(report=True)'s dict: the time per stage in ms, the counts and the memory kept."""
 
     ms_total: float
     ms_vertex: float
@@ -42,6 +42,13 @@ class _RenderReport(TypedDict):
     samples: int
     shadow_rays: int
     threads: int
+    # the memory kept for the next frame, in bytes (the buffers' capacities)
+    bytes_scene: int  # the scene's meshes
+    bytes_geometry: int  # the frame's view-space geometry (and tessellated spheres)
+    bytes_setup: int  # its raster triangles, snapped vertices and bins
+    bytes_bvh: int  # the shadow rays' BVH: Embree's, its copy of the triangles, the objects' balls
+    bytes_tiles: int  # the tiles' buffers, one set per thread
+    bytes_image: int  # the image
     choices: NotRequired[list[str]]  # render "quality": "auto": what each material, light and object took
 
 class _ShadowRayRate(TypedDict):

@@ -261,7 +261,8 @@ def probe(triangles: int, size: int, threads: list[int], repeats: int) -> dict:
     """Inside a fresh process: build the sphere-grid scene (1 light, shadows on), note the peak
     RSS, load it and render it (one warm-up per thread count, then `repeats` rounds alternating
     the thread counts), note the peak RSS again. Returns the median ms_total per thread count,
-    the counts of the report, and both peaks in KiB (peak_rss_kb)."""
+    the counts of the report, both peaks in KiB (peak_rss_kb) and the last report's bytes_*
+    (what the renderer keeps for the next frame, part by part)."""
     import lumen_cpp
 
     scene_dict = sphere_grid_scene(triangles, size=size, lights=1, shadows=True)
@@ -276,7 +277,8 @@ def probe(triangles: int, size: int, threads: list[int], repeats: int) -> dict:
             ms[n].append(report["ms_total"])
     peak_kb = peak_rss_kb()
     return {"triangles": int(report["triangles"]), "pixels": size * size, "threads": int(report["threads"]),
-            "ms": [statistics.median(ms[n]) for n in threads], "baseline_kb": baseline_kb, "peak_kb": peak_kb}
+            "ms": [statistics.median(ms[n]) for n in threads], "baseline_kb": baseline_kb, "peak_kb": peak_kb,
+            "bytes": {k[len("bytes_"):]: int(v) for k, v in report.items() if k.startswith("bytes_")}}
 
 
 def measure(triangles: int, size: int, threads: list[int], repeats: int) -> dict:
@@ -369,7 +371,22 @@ def triangles_table(counts: list[int], size: int, args: argparse.Namespace) -> l
                   r["renderer_mb"] * 2 ** 20 / r["triangles"])
         rows.append(r)
     print_fits(rows, "triangles", "triangle")
+    kept_table(rows)
     return rows
+
+
+def kept_table(rows: list[dict]) -> None:
+    """What the renderer keeps for the next frame (the report's bytes_*) at each row: the parts
+    that grow with the triangles per triangle, the frame's in MB, and their sum against the peak."""
+    print("\nwhat the renderer keeps between frames (the report's bytes_*), per triangle and in all:")
+    table = Table(("triangles", 10, ","), ("scene B", 8, ".1f"), ("geometry B", 10, ".1f"), ("setup B", 8, ".1f"),
+                  ("BVH B", 7, ".1f"), ("tiles MB", 8, ".1f"), ("image MB", 8, ".1f"), ("kept MB", 8, ".1f"),
+                  ("peak MB", 8, ".1f"))
+    table.header()
+    for r in rows:
+        b, n = r["bytes"], r["triangles"]
+        table.row(n, b["scene"] / n, b["geometry"] / n, b["setup"] / n, b["bvh"] / n, b["tiles"] / 2 ** 20,
+                  b["image"] / 2 ** 20, sum(b.values()) / 2 ** 20, r["renderer_mb"])
 
 
 def sizes_table(sizes: list[int], triangles: int, args: argparse.Namespace) -> list[dict]:

@@ -210,6 +210,28 @@ TEST(Renderer, DeterministicAcrossThreadCounts) {
 
 // The frame's tiles shrink as the pixels take more samples (frame_tile_px: a tile holds at most
 // kTileSamples of them): the image is the same, bit for bit, in tiles of any size.
+// The memory the render keeps (RenderStats::bytes_*): a mesh that two objects share counted
+// once, an analytic sphere's tessellation with the frame's geometry (not the scene), the image
+// whole, and no BVH without shadows.
+TEST(Renderer, TheMemoryKeptCountsASharedMeshOnce) {
+  Scene s = busy_scene(2);
+  Object again = s.objects[2];  // the box, moved
+  again.world_from_model = glm::translate(mat4(1.0f), vec3(-0.6f, -0.5f, 0.2f)) * glm::scale(mat4(1.0f), vec3(0.2f));
+  s.objects.push_back(again);
+  RenderStats stats;
+  const Image img = render(s, &stats);
+  EXPECT_EQ(stats.bytes_scene, s.objects[0].mesh->bytes() + s.objects[2].mesh->bytes());
+  EXPECT_EQ(stats.bytes_image, size_t(img.width) * size_t(img.height) * 3 * sizeof(float));
+  EXPECT_GT(stats.bytes_geometry, stats.triangles * (sizeof(uvec3) + sizeof(uint32_t)));
+  EXPECT_GT(stats.bytes_setup, 0u);
+  EXPECT_GT(stats.bytes_bvh, stats.triangles * sizeof(uvec3));
+  EXPECT_GT(stats.bytes_tiles, 0u);
+  s.render.shadows = false;
+  s.cache.reset();
+  render(s, &stats);
+  EXPECT_EQ(stats.bytes_bvh, 0u);
+}
+
 TEST(Renderer, TheTilesSizeChangesNoPixel) {
   Scene s = busy_scene(2);
   s.render.spp = 25;  // (tiles of 8 px)

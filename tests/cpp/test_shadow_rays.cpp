@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -167,4 +168,39 @@ TEST(ShadowRays, APlanarOccluderInItsOwnBvhChangesNoAnswer) {
   EXPECT_EQ(differ, 0u);
   EXPECT_GT(visible, rays.size() / 5);  // (both kinds of answer among them)
   EXPECT_LT(visible, rays.size() * 4 / 5);
+}
+
+// A tracer's bytes are what Embree's memory monitor counted for its BVH (and its own few): they
+// grow with the triangles, about in proportion, and a tracer built while another is alive counts
+// only its own.
+TEST(ShadowRays, ATracersBytesAreItsBvhsAndGrowWithItsTriangles) {
+  // A height field of n x n quads (2n² triangles), random heights.
+  const auto field = [](int n, std::vector<vec3>& p, std::vector<uvec3>& t) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> height(0.0f, 0.1f);
+    for (int y = 0; y <= n; ++y)
+      for (int x = 0; x <= n; ++x) p.push_back({float(x) / float(n), float(y) / float(n), height(rng)});
+    p.push_back(vec3(0.0f));  // (the padding)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const uint32_t a = uint32_t(y * (n + 1) + x), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+        t.push_back({a, b, d}), t.push_back({a, d, c});
+      }
+  };
+  std::vector<vec3> p1, p4;
+  std::vector<uvec3> t1, t4;
+  field(100, p1, t1), field(200, p4, t4);
+  const auto tracer = [](const std::vector<vec3>& p, const std::vector<uvec3>& t) {
+    return std::make_unique<ShadowRayTracer>(p.data(), p.size() - 1, t.data(), t.size());
+  };
+  const size_t large_alone = tracer(p4, t4)->bytes();
+  const auto small = tracer(p1, t1);
+  const auto large = tracer(p4, t4);  // (while `small` is alive)
+  const double per_small = double(small->bytes()) / double(t1.size());
+  const double per_large = double(large->bytes()) / double(t4.size());
+  // (a BVH of triangles holds at least their vertices, 36 B, and at most a few times as much)
+  EXPECT_GE(per_small, 36.0);
+  EXPECT_LE(per_small, 400.0);
+  EXPECT_NEAR(per_large / per_small, 1.0, 0.3) << per_small << " B against " << per_large << " B a triangle";
+  EXPECT_NEAR(double(large->bytes()) / double(large_alone), 1.0, 0.02);
 }
