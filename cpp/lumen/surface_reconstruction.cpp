@@ -473,7 +473,9 @@ void reconstruct_tile(const FrameShading& f, const TileVisibility& vis, Reconstr
     uint32_t id = kNoTriangle;
     int32_t record = -1;
   };
-  Recent recent[64];
+  // (1024, not 64: a 64-px tile holds hundreds of faces, and with 64 entries 26% of the bench's
+  // 99k-triangle faces were loaded, and recorded, again; 11k frame x0.98)
+  Recent recent[1024];
   sc.runs.resize(run_count);
   size_t simd_runs = 0;
   const ViewGeometry& g = *f.geometry;
