@@ -174,7 +174,8 @@ struct Loader {
     Mesh m;
     NumericArray v = matrix(f.at("vertices"), 3);
     m.positions.reserve(v.rows);
-    for (size_t i = 0; i < v.rows; ++i) m.positions.push_back(vec3(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2])));
+    for (size_t i = 0; i < v.rows; ++i)
+      m.positions.push_back(vec3(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2])));
     JsonField idx = f.at("indices");
     NumericArray t = matrix(idx, 3);
     m.triangles.reserve(t.rows);
@@ -182,7 +183,9 @@ struct Loader {
       uvec3 tri;
       for (int k = 0; k < 3; ++k) {
         double x = t[3 * i + k];
-        const auto at = [&] { return source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) + "]: "; };
+        const auto at = [&] {  // (built only for the message: 12M indices at 4M triangles)
+          return source + ": " + idx.path() + "[" + std::to_string(i) + "][" + std::to_string(k) + "]: ";
+        };
         if (std::floor(x) != x) throw SceneError(at() + "a vertex index must be an integer, got " + show_number(x));
         if (x < 0.0 || x >= double(v.rows))
           throw SceneError(at() + "vertex index " + show_number(x) + " out of range (mesh has " +

@@ -208,8 +208,6 @@ TEST(Renderer, DeterministicAcrossThreadCounts) {
   EXPECT_NE(std::memcmp(a.pixels.data(), d.pixels.data(), a.pixels.size() * sizeof(float)), 0);
 }
 
-// The frame's tiles shrink as the pixels take more samples (frame_tile_px: a tile holds at most
-// kTileSamples of them): the image is the same, bit for bit, in tiles of any size.
 // The memory the render keeps (RenderStats::bytes_*): a mesh that two objects share counted
 // once, an analytic sphere's tessellation with the frame's geometry (not the scene), the image
 // whole, and no BVH without shadows.
@@ -232,6 +230,8 @@ TEST(Renderer, TheMemoryKeptCountsASharedMeshOnce) {
   EXPECT_EQ(stats.bytes_bvh, 0u);
 }
 
+// The frame's tiles shrink as the pixels take more samples (frame_tile_px: a tile holds at most
+// kTileSamples of them): the image is the same, bit for bit, in tiles of any size.
 TEST(Renderer, TheTilesSizeChangesNoPixel) {
   Scene s = busy_scene(2);
   s.render.spp = 25;  // (tiles of 8 px)
