@@ -60,7 +60,6 @@ add_library(lumen_core STATIC
   cpp/lumen/batched_lighting.cpp
   cpp/lumen/brdf.cpp
   cpp/lumen/camera.cpp
-  cpp/lumen/clipping.cpp
   cpp/lumen/error_budget.cpp
   cpp/lumen/gltf_loader.cpp
   cpp/lumen/hull_faces.cpp

@@ -7,16 +7,25 @@
 
 namespace lumen {
 
-struct ClipVertex {
-  vec4 clip;  // clip-space position
-  vec3 bary;  // barycentric coordinates in the original triangle (attributes follow from them)
+// A polygon's vertex, in float (ClipVertex) or double (ClipVertexD: the set-up clips in double,
+// so that a far vertex's large coordinates leave the point made on the near plane, where w is
+// small, its w > 0, and the one made on a side plane its place).
+template <class Vec4, class Vec3>
+struct ClipVertexOf {
+  Vec4 clip;        // clip-space position
+  Vec3 bary;        // barycentric coordinates in the original triangle (attributes follow from them)
+  int source = -1;  // which vertex of the input it is, if it is one (-1: made on a plane)
 };
+using ClipVertex = ClipVertexOf<vec4, vec3>;
+using ClipVertexD = ClipVertexOf<dvec4, dvec3>;
 
 // The near plane's value, w + z, ≥ 0 on its inner side (plane 0 of the outcode).
-inline float near_plane_value(const vec4& p) { return p.w + p.z; }
+template <class Vec4>
+inline auto near_plane_value(const Vec4& p) { return p.w + p.z; }
 
 // Signed distance-like value of p to plane k; ≥ 0 inside. Planes: w±x, w±y, w±z.
-inline float plane_value(const vec4& p, int k) {
+template <class Vec4>
+inline auto plane_value(const Vec4& p, int k) {
   switch (k) {
     case 0: return near_plane_value(p);  // near first: afterwards w > 0
     case 1: return p.w - p.z;
@@ -36,10 +45,41 @@ inline unsigned clip_outcode(const vec4& p) {
   return code;
 }
 
-// Clips a convex polygon of n vertices against all six planes. `out` must hold n + 6 vertices.
-// Returns the number of vertices of the clipped polygon (0 when nothing is inside).
-int clip_polygon_homogeneous(const ClipVertex* in, int n, ClipVertex* out);
-
 inline constexpr int kMaxClippedVertices = 9;  // a triangle gains at most one vertex per plane
+
+// Clips a convex polygon of n vertices (at most kMaxClippedVertices) against all six planes.
+// `out` must hold n + 6 vertices. Returns the number of vertices of the clipped polygon (0 when nothing is inside).
+template <class Vertex>
+int clip_polygon_homogeneous(const Vertex* in, int n, Vertex* out) {
+  Vertex buf[2][kMaxClippedVertices + 6];
+  for (int i = 0; i < n; ++i) buf[0][i] = in[i], buf[0][i].source = i;
+  int cur = 0;
+  for (int k = 0; k < 6 && n > 0; ++k) {
+    const Vertex* src = buf[cur];
+    Vertex* dst = buf[cur ^ 1];
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const Vertex& a = src[i];
+      const Vertex& b = src[(i + 1) % n];
+      const auto da = plane_value(a.clip, k), db = plane_value(b.clip, k);
+      if (da >= 0) dst[m++] = a;
+      if ((da >= 0) != (db >= 0)) {
+        // The edge crosses the plane at t where da + t (db - da) = 0; computed from the inside
+        // end so that the same edge gives the same point in both neighbouring triangles.
+        const bool a_in = da >= 0;
+        const Vertex& p = a_in ? a : b;
+        const Vertex& q = a_in ? b : a;
+        const auto dp = a_in ? da : db, dq = a_in ? db : da;
+        const auto t = dp / (dp - dq);
+        dst[m].clip = p.clip + t * (q.clip - p.clip), dst[m].bary = p.bary + t * (q.bary - p.bary);
+        dst[m++].source = -1;
+      }
+    }
+    n = m;
+    cur ^= 1;
+  }
+  for (int i = 0; i < n; ++i) out[i] = buf[cur][i];
+  return n;
+}
 
 }  // namespace lumen

@@ -79,12 +79,24 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
       if (((s[0].outcode | s[1].outcode | s[2].outcode) & kUnsnapped) == 0) emit(s, kCorners, uint32_t(t), false, out);
       continue;
     }
-    const ClipVertex v[3] = {{g.clip[tri.x], {1, 0, 0}}, {g.clip[tri.y], {0, 1, 0}}, {g.clip[tri.z], {0, 0, 1}}};
-    ClipVertex poly[kMaxClippedVertices];
-    int m = clip_polygon_homogeneous(v, 3, poly);
+    // In double, from the model-space vertices (ViewGeometry::object_sources): at vertices 1e6
+    // away, float clip coordinates put the point made on the near plane ~0.05 off, where its w
+    // is the near distance (0.01).
+    ClipVertexD v[3];
+    for (int k = 0; k < 3; ++k) {
+      if (o < g.object_sources.size()) {
+        const ViewGeometry::ObjectSource& from = g.object_sources[o];
+        v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[tri[k] - from.first_vertex]), 1.0);
+      } else {
+        v[k].clip = dvec4(g.clip[tri[k]]);
+      }
+      v[k].bary = dvec3(0.0), v[k].bary[k] = 1.0;
+    }
+    ClipVertexD poly[kMaxClippedVertices];
+    const int m = clip_polygon_homogeneous(v, 3, poly);
     for (int k = 1; k + 1 < m; ++k) {  // a fan over the convex clipped polygon
-      ClipVertex piece[3] = {poly[0], poly[k], poly[k + 1]};
-      emit(piece, uint32_t(t), out);
+      const ClipVertexD piece[3] = {poly[0], poly[k], poly[k + 1]};
+      emit(piece, tri, uint32_t(t), out);
     }
   }
   // Counting sort of the (tile, triangle) pairs by tile; stable, so each bin keeps submission order.
@@ -118,13 +130,14 @@ RasterSetup::SnappedVertex RasterSetup::snap(const vec4& c) const {
   return s;
 }
 
-void RasterSetup::emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const {
+void RasterSetup::emit(const ClipVertexD* v, uvec3 vertices, uint32_t triangle, Chunk& out) const {
   SnappedVertex s[3];
   vec3 bary[3];
   for (int k = 0; k < 3; ++k) {
-    s[k] = snap(v[k].clip);
+    // (a vertex of the triangle where it is one, as its unclipped neighbours snap it: no crack)
+    s[k] = v[k].source >= 0 ? snapped_[vertices[v[k].source]] : snap(vec4(v[k].clip));
     if (s[k].outcode & kUnsnapped) return;
-    bary[k] = v[k].bary;
+    bary[k] = vec3(v[k].bary);
   }
   emit(s, bary, triangle, true, out);
 }

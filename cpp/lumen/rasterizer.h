@@ -128,7 +128,8 @@ class RasterSetup {
   static constexpr uint32_t kUnsnapped = 1u << 6;
   SnappedVertex snap(const vec4& clip) const;
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
-  void emit(const ClipVertex* v, uint32_t triangle, Chunk& out) const;  // a clipped piece
+  // A clipped piece of the triangle of `vertices`.
+  void emit(const ClipVertexD* v, uvec3 vertices, uint32_t triangle, Chunk& out) const;
   // (vertex_bary: each vertex's barycentrics in the original triangle)
   void emit(const SnappedVertex* s, const vec3* vertex_bary, uint32_t triangle, bool clipped, Chunk& out) const;
 

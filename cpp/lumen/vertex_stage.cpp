@@ -99,6 +99,7 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
   g.object_first_triangle.clear();
   g.object_has_uvs.clear();
   g.object_hides_back_faces.clear();
+  g.object_sources.clear();
 
   // Work items of about 16k vertices, so that big meshes are split over the threads.
   struct Chunk { size_t object, begin, end, first_vertex, first_triangle; };
@@ -109,6 +110,8 @@ void run_vertex_stage(const std::vector<FrameObject>& objects, const FrameTransf
     g.object_first_triangle.push_back(t0);
     g.object_has_uvs.push_back(objects[i].mesh->uvs.empty() ? 0 : 1);
     const Mesh& m = *objects[i].mesh;
+    g.object_sources.push_back(
+        {&m, v0, dmat4(t.clip_from_view) * dmat4(t.view_from_world) * dmat4(objects[i].world_from_model)});
     size_t n = std::max(m.positions.size(), m.triangles.size());
     for (size_t b = 0; b < n; b += step) chunks.push_back({i, b, std::min(n, b + step), v0, t0});
     v0 += m.positions.size();

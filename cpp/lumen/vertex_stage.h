@@ -17,6 +17,16 @@ struct ViewGeometry {
   std::vector<vec2> uv;         // zero where the mesh had none; empty when no mesh has UVs
   std::vector<vec3> tangent;    // view space, unit; empty when no mesh has tangents
   std::vector<vec4> clip;       // clip space, clip_from_view · position
+  // Per object, for the set-up, which clips the triangles that cross a plane in double from the
+  // model-space vertices (in float, a vertex 1e8 away is off by ~8 in view space: a floor that
+  // large had no height under the eye): its mesh, its first vertex here, and its transform
+  // clip_from_model. Empty for geometry built by hand: then clipped from `clip`.
+  struct ObjectSource {
+    const Mesh* mesh;
+    size_t first_vertex;
+    dmat4 clip_from_model;
+  };
+  std::vector<ObjectSource> object_sources;
   std::vector<uvec3> triangles;              // indices into the arrays above
   std::vector<uint32_t> triangle_object;     // the scene object each triangle belongs to
   std::vector<size_t> object_first_triangle; // per object, and one past the last
@@ -29,8 +39,8 @@ struct ViewGeometry {
   std::vector<std::pair<const Mesh*, bool>> triangles_from;
   size_t vertex_count() const { return clip.size(); }
   size_t bytes() const {
-    return heap_bytes(position, normal, uv, tangent, clip, triangles, triangle_object, object_first_triangle,
-                      object_has_uvs, object_hides_back_faces, triangles_from);
+    return heap_bytes(position, normal, uv, tangent, clip, object_sources, triangles, triangle_object,
+                      object_first_triangle, object_has_uvs, object_hides_back_faces, triangles_from);
   }
 };
 

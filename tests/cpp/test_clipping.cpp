@@ -9,6 +9,8 @@
 #include "lumen/camera.h"
 #include "lumen/clipping.h"
 
+#include <glm/gtc/matrix_transform.hpp>
+
 using namespace lumen;
 
 namespace {
@@ -318,4 +320,28 @@ TEST(Clipping, OutcodesOnePerPlane) {
   // Scaling by w > 0 does not change the code (homogeneous).
   EXPECT_EQ(clip_outcode({6, 0, 0, 3}), clip_outcode({2, 0, 0, 1}));
   EXPECT_EQ(clip_outcode({2.9f, 0, 0, 3}), 0u);
+}
+
+// Clipped in double, a triangle whose vertices lie 1e6 before and behind the eye keeps the points
+// it makes on the near plane there, at w = near (in float they were ~0.05 off, w below 0).
+TEST(Clipping, InDoubleTheNearPlanesPointsOfAFarTriangleKeepTheirW) {
+  const double near = 0.01;
+  const dmat4 P = glm::perspective(glm::radians(40.0), 1.0, near, 1000.0);
+  // the plane y = 0 through the eye: two vertices 1e6 behind, one 1e6 ahead
+  const dvec3 view[3] = {{-1e6, 0.0, 1e6}, {1e6, 0.0, 1e6}, {0.3, 0.0, -1e6}};
+  ClipVertexD in[3];
+  for (int k = 0; k < 3; ++k) in[k].clip = P * dvec4(view[k], 1.0), in[k].bary = dvec3(0.0), in[k].bary[k] = 1.0;
+  ClipVertexD out[kMaxClippedVertices];
+  const int n = clip_polygon_homogeneous(in, 3, out);
+  ASSERT_GE(n, 3);
+  int on_near = 0;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_GT(out[i].clip.w, 0.0) << "vertex " << i;
+    EXPECT_EQ(out[i].source, -1) << "vertex " << i;  // (every input vertex is outside)
+    if (std::fabs(out[i].clip.z + out[i].clip.w) < 1e-9) {
+      ++on_near;
+      EXPECT_NEAR(out[i].clip.w, near, 1e-9) << "vertex " << i;
+    }
+  }
+  EXPECT_EQ(on_near, 2);
 }
