@@ -132,6 +132,7 @@ struct Translator {
   std::map<int, json> image_refs;                       // glTF image → a texture's file value
   std::set<std::string> warned;
   Bounds world_bounds;
+  std::vector<std::string> reached_from;  // per node: where the hierarchy first reached it ("" not yet)
   json camera;  // the first camera met, or null
   int width = 512, height = 512;
 
@@ -499,7 +500,8 @@ struct Translator {
       return;
     }
     const tinygltf::PerspectiveCamera& p = c.perspective;
-    if (!(p.yfov > 0.0 && p.yfov < kPi)) fail(cw + ".perspective.yfov", "must be in (0, π) radians, got " + show(p.yfov));
+    if (!(p.yfov >= kMinFovDeg * kPi / 180.0 && p.yfov < kPi))
+      fail(cw + ".perspective.yfov", "must be in [" + show(kMinFovDeg * kPi / 180.0) + ", π) radians, got " + show(p.yfov));
     if (!(p.znear > 0.0)) fail(cw + ".perspective.znear", "must be > 0, got " + show(p.znear));
     if (!(p.zfar == 0.0 || p.zfar > p.znear))
       fail(cw + ".perspective.zfar", "must be greater than znear, got " + show(p.zfar));
@@ -526,6 +528,11 @@ struct Translator {
     const tinygltf::Node& nd = element(model.nodes, n, "nodes", where);
     const std::string nw = indexed("nodes", size_t(n));
     if (on_path[size_t(n)]) fail(nw, "is its own ancestor: the node hierarchy has a cycle");
+    // (a node met twice would be instanced once per path: twice as many at every such level)
+    if (!reached_from[size_t(n)].empty())
+      fail(nw, "is reached from " + reached_from[size_t(n)] + " and from " + where +
+                   ": a glTF node has one parent at most (glTF 2.0, 3.5.3), and is in a scene once");
+    reached_from[size_t(n)] = where;
     if (depth > kMaxNodeDepth) fail(nw, "lies deeper than " + std::to_string(kMaxNodeDepth) + " levels of the node hierarchy");
     on_path[size_t(n)] = true;
     const dmat4 world = parent * local_transform(nd, nw);
@@ -612,6 +619,7 @@ struct Translator {
         if (!child[i]) roots.push_back(int(i));
     }
     std::vector<bool> on_path(model.nodes.size(), false);
+    reached_from.assign(model.nodes.size(), std::string());
     for (size_t i = 0; i < roots.size(); ++i) node(roots[i], dmat4(1.0), on_path, indexed(roots_where, i));
     if (camera.is_null()) {
       camera = default_camera();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <set>
@@ -105,8 +106,8 @@ struct Loader {
     if (auto u = f.find("up")) c.up = u->vec3_any();
     if (auto v = f.find("fov_deg")) {
       c.fov_deg = float(v->number());
-      if (!(c.fov_deg > 0.0f && c.fov_deg < 180.0f))
-        v->fail("must be between 0 and 180 degrees (exclusive), got " + show_number(c.fov_deg));
+      if (!(c.fov_deg >= float(kMinFovDeg) && c.fov_deg < 180.0f))
+        v->fail("must be at least " + show_number(kMinFovDeg) + " and below 180 degrees, got " + show_number(c.fov_deg));
     }
     if (auto v = f.find("fov_axis")) c.fov_axis_x = v->one_of({"x", "y"}) == "x";
     if (auto v = f.find("near")) c.near = float(v->positive());
@@ -395,8 +396,10 @@ Scene load_scene(const nlohmann::json& doc, const std::string& source, const std
 }
 
 // nlohmann::json keeps the last of an object's repeated keys without a word ({"fov_deg": 45,
-// "fov_deg": 0}, two materials of one name): a repeated key is an error naming its path.
-static nlohmann::json parse_without_repeated_keys(std::istream& in, const std::string& path) {
+// "fov_deg": 0}, two materials of one name): a repeated key is an error naming its path. Found
+// by a SAX pass of its own before the document is parsed: a parser callback made nlohmann scan
+// an object's members at the end of each of them, and 40,000 materials took 5.7 s to load.
+struct RepeatedKeyFinder : nlohmann::json_sax<nlohmann::json> {
   struct Level {
     bool array;
     long index = -1;  // (arrays: the element being read)
@@ -404,26 +407,47 @@ static nlohmann::json parse_without_repeated_keys(std::istream& in, const std::s
     std::set<std::string> keys;
   };
   std::vector<Level> levels;
-  auto where = [&] {
+  std::string repeated;  // the path of the first repeated key ("" if none)
+
+  std::string where() const {
     std::string w;
     for (const Level& l : levels) w += l.array ? "[" + std::to_string(l.index) + "]" : (w.empty() ? "" : ".") + l.key;
     return w;
-  };
-  using Event = nlohmann::json::parse_event_t;
-  return nlohmann::json::parse(in, [&](int, Event event, nlohmann::json& parsed) {
-    const bool element = !levels.empty() && levels.back().array;
-    if (element && (event == Event::object_start || event == Event::array_start || event == Event::value))
-      ++levels.back().index;
-    if (event == Event::object_start || event == Event::array_start) levels.push_back({event == Event::array_start});
-    if (event == Event::object_end || event == Event::array_end) levels.pop_back();
-    if (event == Event::key) {
-      Level& l = levels.back();
-      l.key = parsed.get<std::string>();
-      if (!l.keys.insert(l.key).second)
-        throw SceneError(path + ": " + where() + ": the key appears twice in its object (JSON keeps one of them)");
-    }
+  }
+  bool element() {  // a value starts: the next element of an array
+    if (!levels.empty() && levels.back().array) ++levels.back().index;
     return true;
-  });
+  }
+  bool null() override { return element(); }
+  bool boolean(bool) override { return element(); }
+  bool number_integer(number_integer_t) override { return element(); }
+  bool number_unsigned(number_unsigned_t) override { return element(); }
+  bool number_float(number_float_t, const string_t&) override { return element(); }
+  bool string(string_t&) override { return element(); }
+  bool binary(binary_t&) override { return element(); }
+  bool start_object(std::size_t) override { return element(), levels.push_back({false}), true; }
+  bool start_array(std::size_t) override { return element(), levels.push_back({true}), true; }
+  bool end_object() override { return levels.pop_back(), true; }
+  bool end_array() override { return levels.pop_back(), true; }
+  bool key(string_t& k) override {
+    Level& l = levels.back();
+    l.key = k;
+    if (l.keys.insert(k).second) return true;
+    repeated = where();
+    return false;  // (stops the pass)
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;  // (the document's own parse reports it)
+  }
+};
+
+static nlohmann::json parse_without_repeated_keys(std::istream& in, const std::string& path) {
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  RepeatedKeyFinder finder;
+  nlohmann::json::sax_parse(text, &finder);
+  if (!finder.repeated.empty())
+    throw SceneError(path + ": " + finder.repeated + ": the key appears twice in its object (JSON keeps one of them)");
+  return nlohmann::json::parse(text);
 }
 
 Scene load_scene_file(const std::string& path) {

@@ -59,6 +59,9 @@ inline constexpr int kMaxImageSide = 32768;
 inline constexpr int kMaxSpp = 1024;
 inline constexpr float kMinTessellationPx = 0.01f, kMaxTessellationPx = 100.0f;
 inline constexpr float kMinTargetError = 1e-4f, kMaxTargetError = 0.5f;
+// The narrowest field of view: below ~1e-12° the projection's scale (1/tan) pushes a surface's
+// clip coordinates past what float resolves, and half of a view-filling surface went missing.
+inline constexpr double kMinFovDeg = 1e-6;
 void validate_render_settings(const RenderSettings& r, const std::string& source);
 ShadingMode parse_shading_mode(const std::string& name, const std::string& where);
 

@@ -259,6 +259,7 @@ CASES += [
     bad("camera.fov_deg", 0, id="size:fov 0"),
     bad("camera.fov_deg", 180, id="size:fov 180"),
     bad("camera.fov_deg", -30, id="size:fov -30"),
+    bad("camera.fov_deg", 1e-9, id="size:fov 1e-9"),  # (a surface filling the view came out half black)
     bad("camera.near", 0, id="size:near 0"),
     bad("camera.near", -0.1, id="size:near -0.1"),
     bad("camera.far", 0.1, id="size:far == near"),
@@ -930,6 +931,19 @@ def test_a_repeated_key_is_an_error(tmp_path, text, path):
     if LUMEN is not None:
         out = tmp_path / "out.png"
         expect_binary_error(run_lumen(scene, out), out, path, "twice")
+
+
+def test_a_repeated_key_inside_a_list_is_named_with_its_index(tmp_path):
+    d = base()
+    d["objects"] = d["objects"] + [dict(d["objects"][0])]
+    doc = json.dumps(d)
+    at = doc.rindex('"material": ')
+    doc = doc[:at] + '"two_sided": true, "two_sided": false, ' + doc[at:]
+    scene = tmp_path / "scene.json"
+    scene.write_text(doc)
+    with pytest.raises(ValueError, match=re.escape(f"objects[{len(d['objects']) - 1}].two_sided") +
+                       ": the key appears twice"):
+        lumen_cpp.load_scene(scene)
 
 
 def test_a_repeated_material_name_is_an_error(tmp_path):

@@ -360,7 +360,7 @@ def test_buffer_view_outside_its_buffer(tmp_path):
      "materials[0].pbrMetallicRoughness.roughnessFactor: must be in [0, 1], got 2"),
     (lambda d: d["accessors"][1].update(type="VEC2"), "meshes[0].primitives[0].indices: accessors[1] holds VEC2 elements, expected SCALAR"),
     (lambda d: d.update(cameras=[{"type": "perspective", "perspective": {"yfov": 4, "znear": 0.1}}]) or
-     d["nodes"][0].update(camera=0), "cameras[0].perspective.yfov: must be in (0, π) radians, got 4"),
+     d["nodes"][0].update(camera=0), "cameras[0].perspective.yfov: must be in [1.7453292519943295e-08, π) radians, got 4"),
     (lambda d: d["asset"].update(version="1.0"), "asset.version"),
 ])
 def test_malformed_files_name_the_problem(tmp_path, edit, message):
@@ -368,6 +368,22 @@ def test_malformed_files_name_the_problem(tmp_path, edit, message):
     edit(b.doc)
     msg = error_of(b.write(tmp_path / "bad.gltf"))
     assert msg.startswith(str(tmp_path / "bad.gltf") + ": ") and message in msg, msg
+
+
+def test_a_node_with_two_parents_is_refused(tmp_path):
+    # (each node listed twice doubles the instances below it: 40 levels of a 1.6 KB file ran out
+    # of memory, an abort)
+    b = small(tmp_path)
+    b.doc["nodes"] = [{"children": [i + 1, i + 1]} for i in range(40)] + [{"mesh": 0}]
+    b.doc["scenes"] = [{"nodes": [0]}]
+    msg = error_of(b.write(tmp_path / "dag.gltf"))
+    assert msg.endswith("dag.gltf: nodes[40]: is reached from nodes[39].children[0] and from nodes[39].children[1]: "
+                        "a glTF node has one parent at most (glTF 2.0, 3.5.3), and is in a scene once"), msg
+    # a scene that lists a node twice, or a node and its parent
+    for roots in ([0, 0], [0, 1]):
+        b.doc["nodes"] = [{"children": [1]}, {"mesh": 0}]
+        b.doc["scenes"] = [{"nodes": roots}]
+        assert "one parent at most" in error_of(b.write(tmp_path / "twice.gltf"))
 
 
 def test_a_node_hierarchy_deeper_than_1000_levels_is_refused(tmp_path):
