@@ -34,7 +34,10 @@ std::string show_number(double x) {
 }
 
 std::string show_text(const std::string& text) {
-  return text.size() <= 80 ? text : text.substr(0, 80) + "... (" + std::to_string(text.size()) + " bytes)";
+  std::string shown = text.size() <= 80 ? text : text.substr(0, 80) + "... (" + std::to_string(text.size()) + " bytes)";
+  // (a NUL as \0: a message is a C string on its way out, and would end there)
+  for (size_t at = shown.find('\0'); at != std::string::npos; at = shown.find('\0', at + 2)) shown.replace(at, 1, "\\0");
+  return shown;
 }
 
 void JsonField::fail(const std::string& problem) const {
@@ -45,14 +48,14 @@ void JsonField::require_object() const {
   if (!j_->is_object()) fail(std::string("must be an object, got ") + type_name(*j_));
 }
 
-std::optional<JsonField> JsonField::find(const char* key) const {
+std::optional<JsonField> JsonField::find(const std::string& key) const {
   require_object();
   auto it = j_->find(key);
   if (it == j_->end()) return std::nullopt;
   return JsonField(*it, path_.empty() ? key : path_ + "." + key, *source_);
 }
 
-JsonField JsonField::at(const char* key) const {
+JsonField JsonField::at(const std::string& key) const {
   auto f = find(key);
   if (!f)
     throw SceneError(*source_ + ": " + (path_.empty() ? std::string(key) : path_ + "." + key) +

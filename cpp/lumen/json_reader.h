@@ -29,9 +29,10 @@ class JsonField {
   [[noreturn]] void fail(const std::string& problem) const;
 
   // Object access: `at` requires the key, `find` returns nothing when it is absent.
-  JsonField at(const char* key) const;
-  std::optional<JsonField> find(const char* key) const;
-  bool has(const char* key) const { return find(key).has_value(); }
+  // (keys as std::string: a key may hold a NUL, which a C string would cut)
+  JsonField at(const std::string& key) const;
+  std::optional<JsonField> find(const std::string& key) const;
+  bool has(const std::string& key) const { return find(key).has_value(); }
   // Array access.
   size_t size() const;  // requires an array
   JsonField operator[](size_t i) const;

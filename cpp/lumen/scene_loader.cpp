@@ -114,7 +114,11 @@ struct Loader {
     if (auto v = f.find("far")) c.far = float(v->positive());
     if (!(c.far > c.near)) f.at(f.has("far") ? "far" : "near").fail("far must be greater than near");
     vec3 forward = c.target - c.eye;
-    if (glm::length(forward) == 0.0f) f.at("target").fail("must differ from camera.eye");
+    if (glm::length(forward) == 0.0f)
+      f.at("target").fail(f.at("target").numbers(3) == f.at("eye").numbers(3)
+                              ? "must differ from camera.eye"
+                              : "is camera.eye's point in float, the renderer's precision (move the scene "
+                                "nearer to the origin)");
     if (glm::length(c.up) == 0.0f) f.at("up").fail("must not be the zero vector");
     vec3 side = glm::cross(glm::normalize(forward), glm::normalize(c.up));
     if (glm::length(side) < 1e-6f) f.at(f.has("up") ? "up" : "target").fail("camera.up is parallel to the view direction");
@@ -367,8 +371,10 @@ struct Loader {
     if (auto v = root.find("fog")) fog(*v);
     if (auto mats = root.find("materials")) {
       for (const std::string& name : mats->keys()) {
+        if (name.find('\0') != std::string::npos)  // (as no object's "material" could name it)
+          mats->fail("the name " + show_text(name) + " must not contain a NUL character");
         material_index[name] = int(scene.materials.size());
-        scene.materials.push_back(parse_material(name, mats->at(name.c_str()), scene.warnings, base_dir.string(), images));
+        scene.materials.push_back(parse_material(name, mats->at(name), scene.warnings, base_dir.string(), images));
       }
     }
     JsonField objs = root.at("objects");

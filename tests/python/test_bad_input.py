@@ -185,6 +185,9 @@ CASES += [
     bad("camera.eye", 4, id="type:number for eye list"),
     bad("lights[0].position", 3, id="type:number for position list"),
     bad("camera.eye", [0, 4], id="type:eye list of 2"),
+    bad("camera.eye", [0, 0, 0], id="size:eye at the target", expect="camera.target", also=("must differ",)),
+    Case("size:eye at the target in float",
+         both(put("camera.eye", [1e8, 0, 1e8 + 4]), put("camera.target", [1e8, 0, 1e8])), "camera.target", ("in float",)),
     bad("objects[1].center", [0, 0], id="type:center list of 2"),
     bad("lights[0].position", [0, 2, 3, 1], id="type:position list of 4"),
     bad("materials.white.kd", [0.7, 0.7], id="type:kd list of 2"),
@@ -965,4 +968,12 @@ def test_a_mesh_of_only_degenerate_triangles_warns():
     d["objects"][2]["indices"].append([0, 1, 3])  # one that is seen: no warning
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        lumen_cpp.load_scene(d)
+
+
+def test_a_nul_in_a_material_name_is_shown_and_refused():
+    # (the name was cut at the NUL: "materials.w: missing (a required key)", no field named)
+    d = base()
+    d["materials"]["w\0x"] = {"model": "lambert"}
+    with pytest.raises(ValueError, match=re.escape(r"materials: the name w\0x must not contain a NUL character")):
         lumen_cpp.load_scene(d)
