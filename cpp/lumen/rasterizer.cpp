@@ -79,25 +79,7 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
       if (((s[0].outcode | s[1].outcode | s[2].outcode) & kUnsnapped) == 0) emit(s, kCorners, uint32_t(t), false, out);
       continue;
     }
-    // In double, from the model-space vertices (ViewGeometry::object_sources): at vertices 1e6
-    // away, float clip coordinates put the point made on the near plane ~0.05 off, where its w
-    // is the near distance (0.01).
-    ClipVertexD v[3];
-    for (int k = 0; k < 3; ++k) {
-      if (o < g.object_sources.size()) {
-        const ViewGeometry::ObjectSource& from = g.object_sources[o];
-        v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[tri[k] - from.first_vertex]), 1.0);
-      } else {
-        v[k].clip = dvec4(g.clip[tri[k]]);
-      }
-      v[k].bary = dvec3(0.0), v[k].bary[k] = 1.0;
-    }
-    ClipVertexD poly[kMaxClippedVertices];
-    const int m = clip_polygon_homogeneous(v, 3, poly);
-    for (int k = 1; k + 1 < m; ++k) {  // a fan over the convex clipped polygon
-      const ClipVertexD piece[3] = {poly[0], poly[k], poly[k + 1]};
-      emit(piece, tri, uint32_t(t), out);
-    }
+    clip_and_emit(g, tri, uint32_t(t), out);
   }
   // Counting sort of the (tile, triangle) pairs by tile; stable, so each bin keeps submission order.
   out.bin_start.assign(tile_count() + 1, 0u);
@@ -107,6 +89,29 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
   out.bin_fill.assign(out.bin_start.begin(), out.bin_start.end() - 1);
   for (size_t k = 0; k < out.pending_id.size(); ++k)
     out.binned[out.bin_fill[out.pending_tile[k]]++] = out.pending_id[k];
+}
+
+// In double, from the model-space vertices (ViewGeometry::object_sources): at vertices 1e6 away,
+// float clip coordinates put the point made on the near plane ~0.05 off, where its w is the near
+// distance (0.01). (Cold: out of the set-up's loop, which it slowed by 5% when inlined there.)
+[[gnu::cold]] void RasterSetup::clip_and_emit(const ViewGeometry& g, uvec3 tri, uint32_t triangle, Chunk& out) const {
+  const uint32_t o = g.triangle_object[triangle];
+  ClipVertexD v[3];
+  for (int k = 0; k < 3; ++k) {
+    if (o < g.object_sources.size()) {
+      const ViewGeometry::ObjectSource& from = g.object_sources[o];
+      v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[tri[k] - from.first_vertex]), 1.0);
+    } else {
+      v[k].clip = dvec4(g.clip[tri[k]]);
+    }
+    v[k].bary = dvec3(0.0), v[k].bary[k] = 1.0;
+  }
+  ClipVertexD poly[kMaxClippedVertices];
+  const int m = clip_polygon_homogeneous(v, 3, poly);
+  for (int k = 1; k + 1 < m; ++k) {  // a fan over the convex clipped polygon
+    const ClipVertexD piece[3] = {poly[0], poly[k], poly[k + 1]};
+    emit(piece, tri, triangle, out);
+  }
 }
 
 size_t RasterSetup::bytes() const {

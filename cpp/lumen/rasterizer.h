@@ -128,6 +128,7 @@ class RasterSetup {
   static constexpr uint32_t kUnsnapped = 1u << 6;
   SnappedVertex snap(const vec4& clip) const;
   void setup_chunk(const ViewGeometry& g, size_t begin, size_t end, Chunk& out) const;
+  void clip_and_emit(const ViewGeometry& g, uvec3 vertices, uint32_t triangle, Chunk& out) const;
   // A clipped piece of the triangle of `vertices`.
   void emit(const ClipVertexD* v, uvec3 vertices, uint32_t triangle, Chunk& out) const;
   // (vertex_bary: each vertex's barycentrics in the original triangle)
