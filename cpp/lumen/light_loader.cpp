@@ -110,6 +110,15 @@ Light parse_light(const JsonField& f, const std::string& base_dir, std::vector<s
     std::filesystem::path path = file.string();
     if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
     g.profile = std::make_shared<const IesProfile>(load_ies(path.lexically_normal().string(), file.source_prefix()));
+    // (valid LM-63, and a light that lights nothing: said, not refused)
+    if (!(g.profile->max_candela > 0.0f))
+      warnings.push_back(file.source_prefix() +
+                         ": the profile is 0 cd in every direction (its candela values times the multiplier, in "
+                         "float): the light gives no light");
+    else if (g.profile->vertical_deg.size() == 1)
+      warnings.push_back(file.source_prefix() + ": the profile has one vertical angle (" +
+                         show_number(g.profile->vertical_deg[0]) +
+                         "°): it lights only the directions at that angle from its axis");
     vec3 nadir = f.has("direction") ? unit_direction(f.at("direction")) : vec3(0, -1, 0);
     vec3 zero = f.has("horizontal_zero") ? f.at("horizontal_zero").vec3_any() : perpendicular(nadir);
     zero -= nadir * glm::dot(nadir, zero);

@@ -463,3 +463,15 @@ def test_bad_goniometric_fields(tmp_path):
         with pytest.raises(ValueError, match=pattern):
             lumen_cpp.render(scene(CAMS["above"], [light], w=8, h=8))
 
+
+
+@pytest.mark.parametrize("vertical, candela, multiplier, says", [
+    ([0, 90], [[1e-30, 1e-30]], 1e-30, "0 cd in every direction"),  # (underflows float)
+    ([0, 90], [[0, 0]], 1.0, "0 cd in every direction"),
+    ([0], [[100]], 1.0, "one vertical angle (0°)"),
+], ids=["underflow", "zeros", "one angle"])
+def test_a_profile_that_lights_nothing_is_said_at_load(tmp_path, vertical, candela, multiplier, says):
+    path = tmp_path / "dark.ies"
+    path.write_text(ies_text(vertical, [0], candela, multiplier=multiplier))
+    with pytest.warns(UserWarning, match=re.escape(says)):
+        lumen_cpp.load_scene(scene(CAMS["above"], [{"type": "goniometric", "position": [0, 1.5, 0], "file": str(path)}]))
