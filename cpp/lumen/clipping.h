@@ -7,9 +7,9 @@
 
 namespace lumen {
 
-// A polygon's vertex, in float (ClipVertex) or double (ClipVertexD: the set-up clips in double,
-// so that a far vertex's large coordinates leave the point made on the near plane, where w is
-// small, its w > 0, and the one made on a side plane its place).
+// A polygon's vertex, in float (ClipVertex) or in double (ClipVertexD). The set-up clips in
+// double: with vertices far away, float loses the point an edge makes on the near plane, whose
+// w (the near distance) is small beside their coordinates.
 template <class Vec4, class Vec3>
 struct ClipVertexOf {
   Vec4 clip;        // clip-space position
@@ -48,7 +48,8 @@ inline unsigned clip_outcode(const vec4& p) {
 inline constexpr int kMaxClippedVertices = 9;  // a triangle gains at most one vertex per plane
 
 // Clips a convex polygon of n vertices (at most kMaxClippedVertices) against all six planes.
-// `out` must hold n + 6 vertices. Returns the number of vertices of the clipped polygon (0 when nothing is inside).
+// `out` must hold n + 6 vertices. Returns the number of vertices of the clipped polygon (0 when
+// nothing is inside).
 template <class Vertex>
 int clip_polygon_homogeneous(const Vertex* in, int n, Vertex* out) {
   Vertex buf[2][kMaxClippedVertices + 6];

@@ -94,15 +94,16 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
 // In double, from the model-space vertices (ViewGeometry::object_sources): at vertices 1e6 away,
 // float clip coordinates put the point made on the near plane ~0.05 off, where its w is the near
 // distance (0.01). (Cold: out of the set-up's loop, which it slowed by 5% when inlined there.)
-[[gnu::cold]] void RasterSetup::clip_and_emit(const ViewGeometry& g, uvec3 tri, uint32_t triangle, Chunk& out) const {
+[[gnu::cold]] void RasterSetup::clip_and_emit(const ViewGeometry& g, uvec3 vertices, uint32_t triangle,
+                                              Chunk& out) const {
   const uint32_t o = g.triangle_object[triangle];
   ClipVertexD v[3];
   for (int k = 0; k < 3; ++k) {
     if (o < g.object_sources.size()) {
       const ViewGeometry::ObjectSource& from = g.object_sources[o];
-      v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[tri[k] - from.first_vertex]), 1.0);
+      v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[vertices[k] - from.first_vertex]), 1.0);
     } else {
-      v[k].clip = dvec4(g.clip[tri[k]]);
+      v[k].clip = dvec4(g.clip[vertices[k]]);
     }
     v[k].bary = dvec3(0.0), v[k].bary[k] = 1.0;
   }
@@ -110,7 +111,7 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
   const int m = clip_polygon_homogeneous(v, 3, poly);
   for (int k = 1; k + 1 < m; ++k) {  // a fan over the convex clipped polygon
     const ClipVertexD piece[3] = {poly[0], poly[k], poly[k + 1]};
-    emit(piece, tri, triangle, out);
+    emit(piece, vertices, triangle, out);
   }
 }
 
