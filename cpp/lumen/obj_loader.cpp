@@ -15,6 +15,24 @@
 
 namespace lumen {
 
+// The text as tinyobjloader should read it: without a UTF-8 byte-order mark (it took "\xEF\xBB\xBFv"
+// for an unknown keyword, and lost the first vertex) and without comments after a line's content
+// ("f 1 2 3  # the lid": it read "#" as a face index, "zero value for face index"). Lines keep
+// their numbers.
+static std::string plain_obj_text(const std::string& text) {
+  const size_t start = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  std::string out;
+  out.reserve(text.size() - start);
+  bool comment = false;
+  for (size_t i = start; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '\n') comment = false;
+    else if (ch == '#') comment = true;
+    if (!comment) out += ch;
+  }
+  return out;
+}
+
 // What tinyobjloader takes without a word: a coordinate that is not a number ("nan", "abc") read
 // as 0, a vertex of 2 coordinates, a face index that is not an integer ("2.5" read as 2) or beyond
 // 32 bits (4294967299 wrapped to 3). One pass over the text's v, vn, vt and f lines first.
@@ -80,7 +98,7 @@ Mesh load_obj(const std::string& path, const std::string& where) {
     throw SceneError(where + ".file: cannot open \"" + path + "\"");
   std::ostringstream file;
   file << std::ifstream(path).rdbuf();
-  const std::string text = file.str();  // (read once: checked, then parsed)
+  const std::string text = plain_obj_text(file.str());  // (read once: checked, then parsed)
   check_obj_numbers(text, path, where);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;

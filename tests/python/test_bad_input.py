@@ -560,6 +560,17 @@ def test_obj_control_loads(tmp_path):
     assert np.isfinite(img).all() and img.max() > 0.01
 
 
+@pytest.mark.parametrize("text", [
+    "\ufeffv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",  # a UTF-8 byte-order mark (the first vertex was lost)
+    "v 0 0 0  # origin\nv 1 0 0\nv 0 1 0 #\nf 1 2 3  # the face\n",  # comments after the content
+], ids=["byte-order mark", "trailing comments"])
+def test_obj_files_as_editors_write_them_load_as_the_plain_file(tmp_path, text):
+    (tmp_path / "plain.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "edited.obj").write_text(text, encoding="utf-8")
+    plain = load_and_render(_obj_scene("plain.obj"), base_dir=str(tmp_path))
+    assert np.array_equal(load_and_render(_obj_scene("edited.obj"), base_dir=str(tmp_path)), plain)
+
+
 @pytest.mark.parametrize("case", OBJ_CASES, ids=[c.file for c in OBJ_CASES])
 def test_obj_dict(case: ObjCase):
     expect_value_error(lambda: load_and_render(_obj_scene(case.file), base_dir=str(BAD)),
