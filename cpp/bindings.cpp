@@ -239,7 +239,10 @@ py::object render(const Scene& scene_in, std::optional<int> width, std::optional
     }
     if (!progress.is_none()) {
       py::object go_on = progress(fraction);
-      if (!go_on.is_none() && !go_on.cast<bool>()) return false;
+      if (go_on.is_none()) return true;
+      const int truth = PyObject_IsTrue(go_on.ptr());  // (any false value cancels, as the docs say)
+      if (truth < 0) throw py::error_already_set();
+      if (truth == 0) return false;
     }
     return true;
   };

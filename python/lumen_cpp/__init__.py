@@ -137,6 +137,13 @@ def save_image(image: npt.ArrayLike, path: _FilePath, exposure: float | None = N
         raise ValueError(f"save_image: expected an (H, W, 3) array of at least one pixel, got shape {image_array.shape}")
     path = _checked_path(path, "save_image")
     _check_png_only(path, exposure, tonemap, "save_image(): exposure and tonemap")
+    number = isinstance(exposure, (int, float, np.number)) and not isinstance(exposure, (bool, np.bool_))
+    if exposure is not None and not number:
+        raise ValueError(f"save_image: exposure must be a number of stops, got {exposure!r}")
+    if tonemap is not None and not isinstance(tonemap, str):
+        raise ValueError(f"save_image: tonemap must be \"clamp\", \"reinhard\" or \"aces\", got {tonemap!r}")
+    if image_array.dtype.kind not in "biuf":
+        raise ValueError(f"save_image: the image must hold numbers, got dtype {image_array.dtype}")
     shown = image if isinstance(image, Image) else Image  # the class holds the defaults, 0 and "clamp"
     _core.save_image(image_array, path, shown.exposure if exposure is None else exposure,
                      shown.tonemap if tonemap is None else tonemap)
@@ -169,6 +176,8 @@ def brdf(material: Mapping[str, Any], wi: npt.ArrayLike, wo: npt.ArrayLike, n: n
       wavelength, which use 16).
     Returns an (N, 3) float32 array; 0 where wi or wo is below the surface.
     """
+    if not isinstance(material, Mapping):
+        raise ValueError(f"brdf: material must be a dict, as in a scene's \"materials\", got {type(material).__name__}")
     arrays = [np.atleast_2d(np.asarray(a, dtype=np.float32)) for a in (wi, wo, n)]
     if tangent is not None:
         arrays.append(np.atleast_2d(np.asarray(tangent, dtype=np.float32)))
@@ -176,4 +185,5 @@ def brdf(material: Mapping[str, Any], wi: npt.ArrayLike, wo: npt.ArrayLike, n: n
     t = arrays[3] if tangent is not None else None
     if isinstance(spectral, bool) or not isinstance(spectral, (int, np.integer)):
         raise ValueError(f"brdf: spectral must be an integer, got {spectral!r}")
-    return _core.brdf(dict(material), arrays[0], arrays[1], arrays[2], t, int(spectral))
+    spectral = int(spectral) if -2 ** 31 <= spectral < 2 ** 31 else -1  # (beyond an int: refused in C++)
+    return _core.brdf(dict(material), arrays[0], arrays[1], arrays[2], t, spectral)

@@ -988,3 +988,21 @@ def test_a_nul_in_a_material_name_is_shown_and_refused():
     d["materials"]["w\0x"] = {"model": "lambert"}
     with pytest.raises(ValueError, match=re.escape(r"materials: the name w\0x must not contain a NUL character")):
         lumen_cpp.load_scene(d)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: lumen_cpp.brdf("lambert", [0, 0, 1], [0, 0, 1], [0, 0, 1]), "brdf: material must be a dict"),
+    (lambda: lumen_cpp.brdf({"model": "lambert"}, [0, 0, 1], [0, 0, 1], [0, 0, 1], spectral=2 ** 70),
+     "brdf: spectral must be in [0, 128]"),
+    (lambda: lumen_cpp.save_image(np.full((4, 4, 3), "a"), "never.npy"), "save_image: the image must hold numbers"),
+    (lambda: lumen_cpp.save_image(np.zeros((4, 4, 3), np.float32), "never.png", exposure="1"),
+     "save_image: exposure must be a number of stops, got '1'"),
+    (lambda: lumen_cpp.save_image(np.zeros((4, 4, 3), np.float32), "never.png", tonemap=1),
+     "save_image: tonemap must be"),
+], ids=["brdf material a string", "brdf spectral 2^70", "save_image strings", "save_image exposure '1'",
+        "save_image tonemap 1"])
+def test_api_arguments_of_the_wrong_kind_are_named(call, message):
+    # (they were pybind's "incompatible function arguments" with the whole array, or "dictionary
+    # update sequence element #0 has length 1")
+    with pytest.raises(ValueError, match=re.escape(message)):
+        call()

@@ -61,6 +61,17 @@ def test_a_callable_keeps_its_behaviour():
     lumen_cpp.render(SCENE, progress=None)
 
 
+@pytest.mark.parametrize("returned, cancels", [("", True), (0, True), (np.bool_(False), True), ("x", False),
+                                               (1, False), ([0], False)])
+def test_a_callables_value_is_taken_for_its_truth(returned, cancels):
+    # (a string was "Unable to cast Python instance of type <class 'str'> to C++ type '?'")
+    if cancels:
+        with pytest.raises(lumen_cpp.RenderCancelled):
+            lumen_cpp.render(SCENE, progress=lambda f: returned)
+    else:
+        lumen_cpp.render(SCENE, progress=lambda f: returned)
+
+
 def test_without_tqdm(monkeypatch):
     monkeypatch.setitem(sys.modules, "tqdm", None)  # `import tqdm` now raises ImportError
     monkeypatch.setitem(sys.modules, "tqdm.auto", None)
