@@ -97,14 +97,12 @@ void RasterSetup::setup_chunk(const ViewGeometry& g, size_t begin, size_t end, C
 [[gnu::cold]] void RasterSetup::clip_and_emit(const ViewGeometry& g, uvec3 vertices, uint32_t triangle,
                                               Chunk& out) const {
   const uint32_t o = g.triangle_object[triangle];
+  const ViewGeometry::ObjectSource* from = o < g.object_sources.size() ? &g.object_sources[o] : nullptr;
   ClipVertexD v[3];
   for (int k = 0; k < 3; ++k) {
-    if (o < g.object_sources.size()) {
-      const ViewGeometry::ObjectSource& from = g.object_sources[o];
-      v[k].clip = from.clip_from_model * dvec4(dvec3(from.mesh->positions[vertices[k] - from.first_vertex]), 1.0);
-    } else {
-      v[k].clip = dvec4(g.clip[vertices[k]]);
-    }
+    const uint32_t i = vertices[k];
+    v[k].clip = from ? from->clip_from_model * dvec4(dvec3(from->mesh->positions[i - from->first_vertex]), 1.0)
+                     : dvec4(g.clip[i]);
     v[k].bary = dvec3(0.0), v[k].bary[k] = 1.0;
   }
   ClipVertexD poly[kMaxClippedVertices];

@@ -122,9 +122,11 @@ static std::shared_ptr<RenderCache> acquire_cache(const Scene& scene, std::uniqu
 
 // What the render keeps for the next frame (RenderStats::bytes_*), the scene's meshes counted once each.
 static void count_memory_kept(const Scene& scene, const RenderCache& cache, const Image& image, RenderStats& stats) {
-  std::vector<const Mesh*> meshes;
+  std::vector<const Mesh*> meshes;  // (sorted, not searched: a scene may hold thousands of objects)
   for (const Object& o : scene.objects)
-    if (o.mesh && std::find(meshes.begin(), meshes.end(), o.mesh.get()) == meshes.end()) meshes.push_back(o.mesh.get());
+    if (o.mesh) meshes.push_back(o.mesh.get());
+  std::sort(meshes.begin(), meshes.end());
+  meshes.erase(std::unique(meshes.begin(), meshes.end()), meshes.end());
   stats.bytes_scene = 0;
   for (const Mesh* m : meshes) stats.bytes_scene += m->bytes();
   stats.bytes_geometry = cache.geometry.bytes() + cache.tessellation.bytes();
